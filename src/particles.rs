@@ -1,0 +1,110 @@
+//! Structure-of-arrays particle store: one contiguous array per quantity, so the hot loops
+//! walk plain slices and the positions cross to OpenFOAM as `3 n` doubles without a copy.
+
+use crate::Vec3;
+use std::f64::consts::PI;
+
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Centre, m.
+    pub x: Vec<Vec3>,
+    /// Velocity, m/s.
+    pub v: Vec<Vec3>,
+    /// Angular velocity, rad/s.
+    pub omega: Vec<Vec3>,
+    /// Contact force of the last evaluation, N.
+    pub force: Vec<Vec3>,
+    /// Contact torque of the last evaluation, N m.
+    pub torque: Vec<Vec3>,
+    /// m
+    pub diameter: Vec<f64>,
+    /// m
+    pub radius: Vec<f64>,
+    /// kg
+    pub mass: Vec<f64>,
+    /// Moment of inertia of a solid sphere, 1/10 m d^2, kg m^2.
+    pub inertia: Vec<f64>,
+    /// Index into the scene's materials.
+    pub material: Vec<u16>,
+    /// Global id, stable across removals (for contact history and output).
+    pub id: Vec<u64>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub fn push(
+        &mut self,
+        x: Vec3,
+        v: Vec3,
+        omega: Vec3,
+        diameter: f64,
+        density: f64,
+        material: u16,
+        id: u64,
+    ) {
+        let mass = density * PI / 6.0 * diameter.powi(3);
+        self.x.push(x);
+        self.v.push(v);
+        self.omega.push(omega);
+        self.force.push(Vec3::zeros());
+        self.torque.push(Vec3::zeros());
+        self.diameter.push(diameter);
+        self.radius.push(0.5 * diameter);
+        self.mass.push(mass);
+        self.inertia.push(0.1 * mass * diameter * diameter);
+        self.material.push(material);
+        self.id.push(id);
+    }
+
+    /// Keeps the particles for which `keep(i)` holds, in order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filter<T: Copy>(values: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            values.retain(|_| *k.next().unwrap());
+        }
+        filter(&mut self.x, keep);
+        filter(&mut self.v, keep);
+        filter(&mut self.omega, keep);
+        filter(&mut self.force, keep);
+        filter(&mut self.torque, keep);
+        filter(&mut self.diameter, keep);
+        filter(&mut self.radius, keep);
+        filter(&mut self.mass, keep);
+        filter(&mut self.inertia, keep);
+        filter(&mut self.material, keep);
+        filter(&mut self.id, keep);
+    }
+
+    /// Translational plus rotational kinetic energy, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                0.5 * self.mass[i] * self.v[i].norm_squared()
+                    + 0.5 * self.inertia[i] * self.omega[i].norm_squared()
+            })
+            .sum()
+    }
+}
+
+/// `3 n` doubles over a slice of vectors (nalgebra's Vector3<f64> is three packed f64).
+pub fn flat(v: &[Vec3]) -> &[f64] {
+    const _: () = assert!(std::mem::size_of::<Vec3>() == 3 * std::mem::size_of::<f64>());
+    // SAFETY: Vector3<f64> is repr(C) over [f64; 3], so n vectors are 3 n contiguous f64.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const f64, 3 * v.len()) }
+}
+
+/// Vectors over `3 n` doubles; None when the length is not a multiple of 3.
+pub fn vectors(values: &[f64]) -> Option<&[Vec3]> {
+    if values.len() % 3 != 0 {
+        return None;
+    }
+    // SAFETY: as in `flat`; alignment of Vec3 is that of f64.
+    Some(unsafe { std::slice::from_raw_parts(values.as_ptr() as *const Vec3, values.len() / 3) })
+}

@@ -1,0 +1,95 @@
+//! What a step did (for the log and dem.dat) and which models a scene runs (for the log).
+
+use crate::bridge::ffi::StepReport;
+use crate::scene::Scene;
+use crate::settings::Formulation;
+
+/// Contact statistics of one force evaluation, merged over a fluid step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ForceStats {
+    pub max_overlap_by_diameter: f64,
+    pub contacts: usize,
+    pub wall_contacts: usize,
+}
+
+impl ForceStats {
+    #[inline(always)]
+    pub fn touch(&mut self, overlap_by_diameter: f64) {
+        self.contacts += 1;
+        self.max_overlap_by_diameter = self.max_overlap_by_diameter.max(overlap_by_diameter);
+    }
+
+    #[inline(always)]
+    pub fn touch_wall(&mut self, overlap_by_diameter: f64) {
+        self.wall_contacts += 1;
+        self.max_overlap_by_diameter = self.max_overlap_by_diameter.max(overlap_by_diameter);
+    }
+
+    /// Keeps the largest overlap and the latest contact counts.
+    pub fn merge(&mut self, later: ForceStats) {
+        self.max_overlap_by_diameter = self
+            .max_overlap_by_diameter
+            .max(later.max_overlap_by_diameter);
+        self.contacts = later.contacts;
+        self.wall_contacts = later.wall_contacts;
+    }
+
+    pub fn report(&self, particles: usize, substeps: usize, kinetic_energy: f64) -> StepReport {
+        StepReport {
+            particles,
+            substeps,
+            kinetic_energy,
+            max_overlap_by_diameter: self.max_overlap_by_diameter,
+            contacts: self.contacts,
+            wall_contacts: self.wall_contacts,
+        }
+    }
+}
+
+/// One line per active model.
+pub fn describe(scene: &Scene) -> String {
+    let c = scene.config();
+    let mut lines = vec![
+        format!("particles: {} ({} materials)", scene.size(), c.materials.len()),
+        format!(
+            "contact: Hertz + Tsuji damping (pair e = {}, wall e = {}), tangential history + Coulomb (pair mu = {}, wall mu = {})",
+            c.pair.restitution, c.wall.restitution, c.pair.friction, c.wall.friction
+        ),
+        if scene.cohesive() {
+            format!(
+                "cohesion: chi * overlap area (pair chi = {} J/m^3, wall chi = {} J/m^3)",
+                c.pair.cohesion_energy_density, c.wall.cohesion_energy_density
+            )
+        } else {
+            "cohesion: none".into()
+        },
+        format!("walls: {} triangles", scene.wall_triangles()),
+        format!(
+            "sub-steps: Hertz contact time / {} (approach speed >= {} m/s)",
+            c.collision_resolution_steps, c.min_impact_velocity
+        ),
+    ];
+    match &c.coupling {
+        None => lines.push("fluid coupling: none (DEM only)".into()),
+        Some(k) => {
+            lines.push(format!(
+                "fluid coupling: drag {}, formulation {}, rho_f = {} kg/m^3, mu = {} Pa s",
+                k.drag.name(),
+                if k.formulation == Formulation::A {
+                    "A (eps grad p)"
+                } else {
+                    "B (grad p)"
+                },
+                k.fluid.density,
+                k.fluid.viscosity
+            ));
+            lines.push(format!(
+                "fluid forces: pressure gradient + buoyancy {}, fluid torque {}, voidage clipped at {}",
+                if k.pressure_gradient_force { "on" } else { "off" },
+                if k.fluid_torque { "on" } else { "off" },
+                k.min_voidage
+            ));
+        }
+    }
+    lines.join("\n")
+}
