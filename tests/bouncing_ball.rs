@@ -1,0 +1,170 @@
+//! The seed's validation (section 3.1) at the DEM level: a 6 mm Teflon bead (2150 kg/m^3)
+//! released from rest at the centre of a 120 mm air-filled cube onto a soda-glass floor,
+//! restitution 0.8, no friction. Rebound heights and impact times against the ballistic
+//! reference with e = 0.8, and with air drag integrated accurately (RK4, Schiller-Naumann).
+
+use dem::bridge::ffi;
+use dem::drag::schiller_naumann_cd;
+use dem::Scene;
+
+const D: f64 = 6e-3;
+const RHO_P: f64 = 2150.0;
+const RHO_F: f64 = 1.2;
+const MU: f64 = 1.8e-5;
+const G: f64 = 9.81;
+const E: f64 = 0.8;
+const H0: f64 = 0.06;
+
+fn settings(drag: bool) -> ffi::Settings {
+    ffi::Settings {
+        materials: vec![
+            ffi::MaterialSettings { name: "teflon".into(), density: RHO_P, youngs_modulus: 0.5e9, poisson_ratio: 0.46 },
+            ffi::MaterialSettings { name: "sodaGlass".into(), density: 2500.0, youngs_modulus: 70e9, poisson_ratio: 0.22 },
+        ],
+        wall_material: "sodaGlass".into(),
+        pair_interaction: ffi::InteractionSettings { restitution: E, friction: 0.0, cohesion_energy_density: 0.0 },
+        wall_interaction: ffi::InteractionSettings { restitution: E, friction: 0.0, cohesion_energy_density: 0.0 },
+        gravity: [0.0, -G, 0.0],
+        fluid_coupling: drag,
+        drag_model: if drag { "SchillerNaumann" } else { "none" }.into(),
+        formulation: "A".into(),
+        pressure_gradient_force: false,
+        fluid_torque: false,
+        fluid_density: RHO_F,
+        fluid_viscosity: MU,
+        collision_resolution_steps: 30.0,
+        min_impact_velocity: 0.1,
+        min_voidage: 0.3,
+        neighbour_skin: 0.5,
+        bounds_min: [0.0; 3],
+        bounds_max: [0.12; 3],
+    }
+}
+
+/// Height of the centre above the floor and vertical velocity, sampled every `dt`.
+fn simulate(drag: bool, t_end: f64, dt: f64) -> Vec<(f64, f64, f64)> {
+    let bead = ffi::ParticleSettings {
+        position: [0.06, H0, 0.06],
+        velocity: [0.0; 3],
+        angular_velocity: [0.0; 3],
+        diameter: D,
+        material: "teflon".into(),
+    };
+    let mut scene = Scene::new(&settings(drag), &[bead]).unwrap();
+    // The floor y = 0 as two triangles.
+    let points = [0.0, 0.0, 0.0, 0.12, 0.0, 0.0, 0.12, 0.0, 0.12, 0.0, 0.0, 0.12];
+    scene.set_wall_mesh(&points, &[0, 1, 2, 0, 2, 3]).unwrap();
+    let (u, eps) = ([0.0; 3], [1.0]);
+    let mut samples = vec![(0.0, H0, 0.0)];
+    let steps = (t_end / dt).round() as usize;
+    for k in 1..=steps {
+        if drag {
+            scene.advance(dt, &u, &[], &[], &eps).unwrap();
+        } else {
+            scene.advance(dt, &[], &[], &[], &[]).unwrap();
+        }
+        samples.push((k as f64 * dt, scene.positions()[1], scene.velocities()[1]));
+    }
+    samples
+}
+
+/// Reference: a point mass with the bead's radius, gravity and optional Schiller-Naumann
+/// drag (RK4, 1 us), bouncing with v -> -e v when the centre reaches y = r.
+fn reference(drag: bool, bounces: usize) -> (Vec<f64>, Vec<f64>) {
+    let r = 0.5 * D;
+    let accel = |v: f64| {
+        let mut a = -G;
+        if drag {
+            let re = RHO_F * v.abs() * D / MU;
+            if re > 0.0 {
+                a -= 0.75 * schiller_naumann_cd(re) * RHO_F * v.abs() * v / (RHO_P * D);
+            }
+        }
+        a
+    };
+    let (mut y, mut v, mut t, h) = (H0, 0.0f64, 0.0, 1e-6);
+    let (mut impacts, mut apexes) = (Vec::new(), Vec::new());
+    while impacts.len() < bounces {
+        let (y0, v0) = (y, v);
+        let k1 = (v, accel(v));
+        let k2 = (v + 0.5 * h * k1.1, accel(v + 0.5 * h * k1.1));
+        let k3 = (v + 0.5 * h * k2.1, accel(v + 0.5 * h * k2.1));
+        let k4 = (v + h * k3.1, accel(v + h * k3.1));
+        y += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        v += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        t += h;
+        if v0 > 0.0 && v <= 0.0 {
+            apexes.push(y0.max(y));
+        }
+        if y <= r && v < 0.0 {
+            // Impact between the two samples: interpolate its time, reflect.
+            let s = (y0 - r) / (y0 - y);
+            impacts.push(t - h + s * h);
+            y = r;
+            v = -E * (v0 + s * (v - v0));
+        }
+    }
+    (impacts, apexes)
+}
+
+/// Impact times (velocity turning from down to up at the floor) and rebound apexes.
+fn events(samples: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>) {
+    let (mut impacts, mut apexes) = (Vec::new(), Vec::new());
+    for w in samples.windows(2) {
+        let ((t0, y0, v0), (t1, y1, v1)) = (w[0], w[1]);
+        if v0 < 0.0 && v1 >= 0.0 && y1 < 0.6 * D {
+            // Contact lasts ~20 us, far below the sample step: take its middle.
+            impacts.push(0.5 * (t0 + t1));
+        }
+        if v0 > 0.0 && v1 <= 0.0 {
+            apexes.push(y0.max(y1));
+        }
+    }
+    (impacts, apexes)
+}
+
+fn check(drag: bool) {
+    let (ref_impacts, ref_apexes) = reference(drag, 5);
+    let samples = simulate(drag, ref_impacts[4] + 0.01, 1e-4);
+    let (impacts, apexes) = events(&samples);
+    assert!(impacts.len() >= 5 && apexes.len() >= 4, "impacts {impacts:?} apexes {apexes:?}");
+    let r = 0.5 * D;
+    println!("drag {drag}: bounce, impact time (s) sim/ref, rebound height (m) sim/ref");
+    for k in 0..4 {
+        let height_error = (apexes[k] - ref_apexes[k]) / (ref_apexes[k] - r);
+        let time_error = impacts[k + 1] - ref_impacts[k + 1];
+        println!(
+            "  {}: {:.5} / {:.5} ({:+.1e} s), {:.5} / {:.5} ({:+.2}%)",
+            k + 1,
+            impacts[k + 1],
+            ref_impacts[k + 1],
+            time_error,
+            apexes[k],
+            ref_apexes[k],
+            100.0 * height_error
+        );
+        // Against the flight time before it (the sampling adds up to 1e-4 s).
+        let flight = ref_impacts[k + 1] - ref_impacts[k];
+        assert!(time_error.abs() < 0.005 * flight, "impact {} time off by {time_error} s", k + 2);
+        assert!(height_error.abs() < 0.01, "rebound {} height off by {}%", k + 1, 100.0 * height_error);
+    }
+}
+
+#[test]
+fn rebounds_match_ballistic_reference_with_restitution() {
+    check(false);
+}
+
+#[test]
+fn rebounds_in_air_match_reference_with_drag() {
+    check(true);
+}
+
+#[test]
+fn air_drag_lowers_rebounds_by_a_fraction_of_a_percent() {
+    let (_, dry) = reference(false, 3);
+    let (_, wet) = reference(true, 3);
+    let r = 0.5 * D;
+    let effect = 1.0 - (wet[0] - r) / (dry[0] - r);
+    assert!(effect > 1e-4 && effect < 1e-2, "drag effect {effect}");
+}
