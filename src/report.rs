@@ -25,6 +25,15 @@ impl ForceStats {
         self.max_overlap_by_diameter = self.max_overlap_by_diameter.max(overlap_by_diameter);
     }
 
+    /// Adds another share of the same evaluation.
+    pub fn add(&mut self, other: &ForceStats) {
+        self.max_overlap_by_diameter = self
+            .max_overlap_by_diameter
+            .max(other.max_overlap_by_diameter);
+        self.contacts += other.contacts;
+        self.wall_contacts += other.wall_contacts;
+    }
+
     /// Keeps the largest overlap and the latest contact counts.
     pub fn merge(&mut self, later: ForceStats) {
         self.max_overlap_by_diameter = self

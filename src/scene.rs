@@ -16,6 +16,7 @@ use crate::report::ForceStats;
 use crate::settings::{Config, ParticleInit};
 use crate::walls::{WallContact, WallMesh};
 use crate::Vec3;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// The largest number of wall features one sphere touches at once that keep their history
@@ -61,6 +62,7 @@ pub struct Scene {
     wall_touches: Vec<WallContact>,
     fluid: FluidAtParticles,
     kernel: ForceKernel,
+    buffers: Vec<ForceBuffer>,
     forces_current: bool,
     next_id: u64,
 }
@@ -107,6 +109,7 @@ impl Scene {
             wall_touches: Vec::with_capacity(8),
             fluid: FluidAtParticles::default(),
             kernel,
+            buffers: Vec::new(),
             forces_current: false,
             next_id: 0,
         };
@@ -386,6 +389,28 @@ impl Scene {
     }
 }
 
+/// Force and torque sums of one thread's share of the pairs (no atomics: each thread owns
+/// its buffer; the buffers are added up afterwards).
+#[derive(Default)]
+struct ForceBuffer {
+    force: Vec<Vec3>,
+    torque: Vec<Vec3>,
+    stats: ForceStats,
+}
+
+impl ForceBuffer {
+    fn reset(&mut self, n: usize) {
+        self.force.clear();
+        self.force.resize(n, Vec3::zeros());
+        self.torque.clear();
+        self.torque.resize(n, Vec3::zeros());
+        self.stats = ForceStats::default();
+    }
+}
+
+/// Pairs below this count run on one thread: rayon's start-up would cost more than it saves.
+const PARALLEL_PAIRS: usize = 4096;
+
 /// Contact forces and torques of every pair and wall contact; the spring histories advance
 /// by the step `h` (0 for a first evaluation).
 fn contact_forces<C: Cohesion>(scene: &mut Scene, h: f64) -> ForceStats {
@@ -398,55 +423,61 @@ fn contact_forces<C: Cohesion>(scene: &mut Scene, h: f64) -> ForceStats {
         pair_laws,
         wall_laws,
         config,
+        buffers,
         ..
     } = scene;
-    p.force.iter_mut().for_each(|f| *f = Vec3::zeros());
-    p.torque.iter_mut().for_each(|t| *t = Vec3::zeros());
-    let mut stats = ForceStats::default();
-
+    let n = p.len();
     neighbours.update(&p.x, &p.radius, &p.id);
     let n_materials = config.materials.len();
     let (pairs, history) = neighbours.pairs_and_history_mut();
-    for (&(i, j), shear) in pairs.iter().zip(history.iter_mut()) {
-        let (i, j) = (i as usize, j as usize);
-        let offset = p.x[i] - p.x[j];
-        let (ri, rj) = (p.radius[i], p.radius[j]);
-        let reach = ri + rj;
-        let dist_sq = offset.norm_squared();
-        if dist_sq >= reach * reach {
-            *shear = Vec3::zeros();
-            continue;
-        }
-        let dist = dist_sq.sqrt();
-        let normal = offset / dist;
-        let overlap = reach - dist;
-        // Lever arms from each centre to the middle of the overlap.
-        let (ai, aj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-        let (mi, mj) = (p.mass[i], p.mass[j]);
-        let c = Contact {
-            normal,
-            overlap,
-            radius: ri * rj / reach,
-            mass: mi * mj / (mi + mj),
-            velocity: p.v[i] - p.v[j] - (p.omega[i] * ai + p.omega[j] * aj).cross(&normal),
-            area: if C::ACTIVE {
-                cohesion::sphere_sphere_area(ri, rj, dist)
-            } else {
-                0.0
-            },
-        };
-        let law = &pair_laws[p.material[i] as usize * n_materials + p.material[j] as usize];
-        let (f, tangential) = contact::force::<C>(law, &c, shear, h);
-        p.force[i] += f;
-        p.force[j] -= f;
-        let arm = normal.cross(&tangential);
-        p.torque[i] -= arm * ai;
-        p.torque[j] -= arm * aj;
-        stats.touch(overlap / (2.0 * ri.min(rj)));
+
+    let threads = if pairs.len() < PARALLEL_PAIRS {
+        1
+    } else {
+        rayon::current_num_threads()
+    };
+    buffers.resize_with(threads, ForceBuffer::default);
+    // Thread 0 sums straight into the particles' own arrays.
+    std::mem::swap(&mut buffers[0].force, &mut p.force);
+    std::mem::swap(&mut buffers[0].torque, &mut p.torque);
+    let chunk = pairs.len().div_ceil(threads).max(1);
+    let particles: &Particles = p;
+    if threads == 1 {
+        buffers[0].reset(n);
+        pair_forces::<C>(
+            particles,
+            pair_laws,
+            n_materials,
+            pairs,
+            history,
+            &mut buffers[0],
+            h,
+        );
+    } else {
+        pairs
+            .par_chunks(chunk)
+            .zip(history.par_chunks_mut(chunk))
+            .zip(buffers.par_iter_mut())
+            .for_each(|((pairs, history), buffer)| {
+                buffer.reset(n);
+                pair_forces::<C>(particles, pair_laws, n_materials, pairs, history, buffer, h);
+            });
     }
+    let (first, rest) = buffers.split_at_mut(1);
+    let first = &mut first[0];
+    for other in rest.iter() {
+        for i in 0..n {
+            first.force[i] += other.force[i];
+            first.torque[i] += other.torque[i];
+        }
+        first.stats.add(&other.stats);
+    }
+    std::mem::swap(&mut first.force, &mut p.force);
+    std::mem::swap(&mut first.torque, &mut p.torque);
+    let mut stats = first.stats;
 
     if let Some(walls) = walls {
-        for i in 0..p.len() {
+        for i in 0..n {
             walls.contacts(p.x[i], p.radius[i], wall_touches);
             let old = wall_springs[i];
             let mut springs = WallSprings::default();
@@ -477,4 +508,54 @@ fn contact_forces<C: Cohesion>(scene: &mut Scene, h: f64) -> ForceStats {
         }
     }
     stats
+}
+
+/// The pair loop over one share of the pairs, summing into `out`.
+#[inline(always)]
+fn pair_forces<C: Cohesion>(
+    p: &Particles,
+    pair_laws: &[PairLaw],
+    n_materials: usize,
+    pairs: &[(u32, u32)],
+    history: &mut [Vec3],
+    out: &mut ForceBuffer,
+    h: f64,
+) {
+    for (&(i, j), shear) in pairs.iter().zip(history.iter_mut()) {
+        let (i, j) = (i as usize, j as usize);
+        let offset = p.x[i] - p.x[j];
+        let (ri, rj) = (p.radius[i], p.radius[j]);
+        let reach = ri + rj;
+        let dist_sq = offset.norm_squared();
+        if dist_sq >= reach * reach {
+            *shear = Vec3::zeros();
+            continue;
+        }
+        let dist = dist_sq.sqrt();
+        let normal = offset / dist;
+        let overlap = reach - dist;
+        // Lever arms from each centre to the middle of the overlap.
+        let (ai, aj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+        let (mi, mj) = (p.mass[i], p.mass[j]);
+        let c = Contact {
+            normal,
+            overlap,
+            radius: ri * rj / reach,
+            mass: mi * mj / (mi + mj),
+            velocity: p.v[i] - p.v[j] - (p.omega[i] * ai + p.omega[j] * aj).cross(&normal),
+            area: if C::ACTIVE {
+                cohesion::sphere_sphere_area(ri, rj, dist)
+            } else {
+                0.0
+            },
+        };
+        let law = &pair_laws[p.material[i] as usize * n_materials + p.material[j] as usize];
+        let (f, tangential) = contact::force::<C>(law, &c, shear, h);
+        out.force[i] += f;
+        out.force[j] -= f;
+        let arm = normal.cross(&tangential);
+        out.torque[i] -= arm * ai;
+        out.torque[j] -= arm * aj;
+        out.stats.touch(overlap / (2.0 * ri.min(rj)));
+    }
 }
