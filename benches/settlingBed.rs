@@ -15,6 +15,8 @@
 //! - `BENCH_SETTLE` (12000 steps), `BENCH_BLOCK` (2000 steps), `BENCH_BLOCKS` (3);
 //! - `BENCH_K` (10): DEM steps per `Scene::advance` call (dt = k * 1e-5 s);
 //! - `BENCH_SEED` (15485863);
+//! - `BENCH_STATE` = file: if it exists, start from the bed saved there (and settle 1000
+//!   steps by default, to rebuild the tangential springs); if not, save the settled bed there;
 //! - `RAYON_NUM_THREADS`: passed to rayon (the library may or may not use it).
 
 use dem::contact::{Interaction, Material};
@@ -228,17 +230,68 @@ impl Bed {
         (points, triangles)
     }
 
-    fn build(&self, collision_resolution_steps: f64, seed: u64) -> Scene {
-        let mut scene = Scene::from_config(
-            self.config(collision_resolution_steps),
-            &self.particles(seed),
-        );
+    fn build(&self, collision_resolution_steps: f64, initial: &[ParticleInit]) -> Scene {
+        let mut scene = Scene::from_config(self.config(collision_resolution_steps), initial);
         let (points, triangles) = self.walls();
         scene
             .set_wall_mesh(&points, &triangles)
             .expect("box walls are valid");
         scene
     }
+}
+
+/// A saved bed: one particle a line, `x y z vx vy vz wx wy wz d` (shortest round-trip
+/// decimals, so a reload is exact; the tangential springs are not saved).
+fn save_state(path: &str, scene: &Scene) -> std::io::Result<()> {
+    use std::fmt::Write;
+    let mut text = String::new();
+    let (x, v, w, d) = (
+        scene.positions(),
+        scene.velocities(),
+        scene.angular_velocities(),
+        scene.diameters(),
+    );
+    for i in 0..scene.size() {
+        let k = 3 * i;
+        let values = [
+            x[k],
+            x[k + 1],
+            x[k + 2],
+            v[k],
+            v[k + 1],
+            v[k + 2],
+            w[k],
+            w[k + 1],
+            w[k + 2],
+            d[i],
+        ];
+        let line: Vec<String> = values.iter().map(|c| format!("{c:e}")).collect();
+        writeln!(text, "{}", line.join(" ")).unwrap();
+    }
+    std::fs::write(path, text)
+}
+
+fn load_state(path: &str) -> Option<Vec<ParticleInit>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let c: Vec<f64> = line
+            .split_whitespace()
+            .map(|w| {
+                w.parse()
+                    .unwrap_or_else(|_| panic!("{path}:{}: not a number: {w}", n + 1))
+            })
+            .collect();
+        assert_eq!(c.len(), 10, "{path}:{}: 10 numbers a line", n + 1);
+        out.push(ParticleInit {
+            position: Vec3::new(c[0], c[1], c[2]),
+            velocity: Vec3::new(c[3], c[4], c[5]),
+            angular_velocity: Vec3::new(c[6], c[7], c[8]),
+            diameter: c[9],
+            material: 0,
+        });
+    }
+    Some(out)
 }
 
 /// Peak resident set of this process (VmHWM), KiB.
@@ -285,7 +338,10 @@ fn run(scene: &mut Scene, steps: usize, k: usize) -> (dem::bridge::ffi::StepRepo
 
 fn main() {
     let bed = Bed::from_env();
-    let settle: usize = env_or("BENCH_SETTLE", 12000);
+    let state: Option<String> = std::env::var("BENCH_STATE").ok();
+    let loaded = state.as_deref().and_then(load_state);
+    // A reloaded bed is settled already: a short run rebuilds its tangential springs.
+    let settle: usize = env_or("BENCH_SETTLE", if loaded.is_some() { 1000 } else { 12000 });
     let block: usize = env_or("BENCH_BLOCK", 2000);
     let blocks: usize = env_or("BENCH_BLOCKS", 3);
     let k: usize = env_or("BENCH_K", 10).max(1);
@@ -312,10 +368,26 @@ fn main() {
     // The sub-step is the Hertz contact time at IMPACT_SPEED over collisionResolutionSteps:
     // probe it with 1 step per contact, then pick the steps per contact that give 1e-5 s
     // (a hair above, so that ceil(dt / substep) = k and each sub-step is dt / k = 1e-5 s).
-    let contact_time = bed.build(1.0, seed).substep();
+    let initial = match &loaded {
+        Some(particles) => {
+            assert_eq!(
+                particles.len(),
+                n,
+                "BENCH_STATE holds {} particles, the scene {n}",
+                particles.len()
+            );
+            println!(
+                "state: loaded {} (settled bed; tangential springs start at zero)",
+                state.as_deref().unwrap()
+            );
+            particles.clone()
+        }
+        None => bed.particles(seed),
+    };
+    let contact_time = bed.build(1.0, &initial).substep();
     let resolution = contact_time / (STEP * (1.0 + 1e-9));
     let built = Instant::now();
-    let mut scene = bed.build(resolution, seed);
+    let mut scene = bed.build(resolution, &initial);
     let build_time = built.elapsed().as_secs_f64();
     let h = scene.substep();
     println!(
@@ -368,14 +440,21 @@ fn main() {
         (2 * last.contacts + last.wall_contacts) as f64 / n as f64
     );
 
+    if let (Some(path), None) = (&state, &loaded) {
+        save_state(path, &scene).unwrap_or_else(|e| panic!("BENCH_STATE {path}: {e}"));
+        println!("state: saved the settled bed to {path}");
+    }
+
     // Timed blocks.
     let mut rates = Vec::new();
+    let mut end = last;
     for b in 0..blocks {
         let start = Instant::now();
         let (report, taken) = run(&mut scene, block, k);
         let seconds = start.elapsed().as_secs_f64();
         let rate = (n * taken) as f64 / seconds;
         rates.push(rate);
+        end = report;
         println!(
             "block {}: {block} steps ({taken} sub-steps) in {seconds:.3} s = {rate:.4e} particle-steps/s ({:.3} us per particle-step); KE {:.3e} J, Z = {:.3}",
             b + 1,
@@ -399,8 +478,8 @@ fn main() {
         n,
         median_rate,
         1e6 / median_rate,
-        z,
-        ke,
+        2.0 * end.contacts as f64 / n as f64,
+        end.kinetic_energy,
         rss.unwrap_or(0) as f64 / 1024.0
     );
 }

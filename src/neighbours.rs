@@ -25,22 +25,12 @@ use nalgebra::Vector3;
 
 type Vec3 = Vector3<f64>;
 
-/// Forward half of the 26 neighbour cells: each unordered cell pair is visited once.
-const HALF_SHELL: [[isize; 3]; 13] = [
-    [1, 0, 0],
-    [-1, 1, 0],
-    [0, 1, 0],
-    [1, 1, 0],
-    [-1, -1, 1],
-    [0, -1, 1],
-    [1, -1, 1],
-    [-1, 0, 1],
-    [0, 0, 1],
-    [1, 0, 1],
-    [-1, 1, 1],
-    [0, 1, 1],
-    [1, 1, 1],
-];
+/// Rows (dy, dz) of the forward half of the 26 neighbour cells, each taken whole (dx = -1..1);
+/// with the next cell in the own row they make 13 cells, so each cell pair is visited once.
+const FORWARD_ROWS: [[isize; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
+
+/// Marks a particle of the last build that is no longer there.
+const GONE: u32 = u32::MAX;
 
 /// Uniform grid over the particles' bounding box at a build.
 #[derive(Clone, Copy, Debug)]
@@ -48,9 +38,21 @@ struct Grid {
     origin: Vec3,
     inv_edge: f64,
     dims: [usize; 3],
+    /// dims - 1, as f64 for the clamp in `coords`.
+    last: [f64; 3],
 }
 
 impl Grid {
+    fn new(origin: Vec3, inv_edge: f64, dims: [usize; 3]) -> Grid {
+        let last = dims.map(|d| (d - 1) as f64);
+        Grid {
+            origin,
+            inv_edge,
+            dims,
+            last,
+        }
+    }
+
     /// A grid with cells of edge at least `reach` and at most about `max_cells` cells.
     fn around(x: &[Vec3], reach: f64, max_cells: usize) -> Grid {
         let mut lo = Vec3::repeat(f64::INFINITY);
@@ -62,7 +64,7 @@ impl Grid {
             hi = hi.sup(p);
         }
         if lo.x > hi.x {
-            return Grid { origin: Vec3::zeros(), inv_edge: 0.0, dims: [1, 1, 1] };
+            return Grid::new(Vec3::zeros(), 0.0, [1, 1, 1]);
         }
         let extent = hi - lo;
         let mut edge = reach;
@@ -75,7 +77,7 @@ impl Grid {
             let cells = dims.x * dims.y * dims.z;
             if cells <= max_cells as f64 {
                 let dims = [dims.x as usize, dims.y as usize, dims.z as usize];
-                return Grid { origin: lo, inv_edge: 1.0 / edge, dims };
+                return Grid::new(lo, 1.0 / edge, dims);
             }
             // Sparse set: larger cells are still correct, and keep the empty-cell sweep short.
             edge *= (cells / max_cells as f64).cbrt() * 1.001;
@@ -88,8 +90,12 @@ impl Grid {
 
     #[inline]
     fn coords(&self, p: &Vec3) -> [usize; 3] {
-        // `as` saturates (NaN and negatives to 0), so any position maps to a cell in range.
-        let c = |k: usize| (((p[k] - self.origin[k]) * self.inv_edge) as usize).min(self.dims[k] - 1);
+        // Clamped in f64 (NaN goes to 0), so any position maps to a cell in range; `as u32`
+        // of an in-range value is cheaper than a saturating `as usize`.
+        let c = |k: usize| {
+            let f = (p[k] - self.origin[k]) * self.inv_edge;
+            f.max(0.0).min(self.last[k]) as u32 as usize
+        };
         [c(0), c(1), c(2)]
     }
 
@@ -123,6 +129,9 @@ pub struct NeighbourList {
     carry: Vec<(u32, Vec3)>,
     /// (id, new index) sorted by id, to find where a particle went when ids changed.
     id_index: Vec<(u64, u32)>,
+    /// Slot of each id in a compact id range, and the new index of each old particle.
+    id_slot: Vec<u32>,
+    moved_to: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -144,6 +153,8 @@ impl NeighbourList {
             carry_start: Vec::new(),
             carry: Vec::new(),
             id_index: Vec::new(),
+            id_slot: Vec::new(),
+            moved_to: Vec::new(),
         }
     }
 
@@ -162,9 +173,16 @@ impl NeighbourList {
 
     /// Rebuilds the list if needed (see the module doc); returns true when it rebuilt.
     pub fn update(&mut self, x: &[Vec3], radius: &[f64], ids: &[u64]) -> bool {
-        assert_eq!(radius.len(), x.len(), "neighbour update: one radius per particle");
+        assert_eq!(
+            radius.len(),
+            x.len(),
+            "neighbour update: one radius per particle"
+        );
         assert_eq!(ids.len(), x.len(), "neighbour update: one id per particle");
-        assert!(x.len() <= u32::MAX as usize, "neighbour update: more than 2^32 particles");
+        assert!(
+            x.len() <= u32::MAX as usize,
+            "neighbour update: more than 2^32 particles"
+        );
         if self.valid && !self.moved_too_far(x, ids) {
             return false;
         }
@@ -195,7 +213,10 @@ impl NeighbourList {
         let Some(grid) = self.grid else {
             return (0..x.len() as u32).collect();
         };
-        let cell: Vec<u32> = x.iter().map(|p| grid.index(grid.coords(p)) as u32).collect();
+        let cell: Vec<u32> = x
+            .iter()
+            .map(|p| grid.index(grid.coords(p)) as u32)
+            .collect();
         let mut start = vec![0u32; grid.cells() + 1];
         counting_sort(&cell, &mut start);
         let mut order = vec![0u32; x.len()];
@@ -215,9 +236,13 @@ impl NeighbourList {
         let limit = 0.25 * self.skin * self.skin;
         // Chunks: the inner loop has no early exit and vectorises; the outer one stops early.
         const CHUNK: usize = 256;
-        x.chunks(CHUNK).zip(self.reference.chunks(CHUNK)).any(|(now, then)| {
-            now.iter().zip(then).fold(false, |far, (a, b)| far | ((a - b).norm_squared() > limit))
-        })
+        x.chunks(CHUNK)
+            .zip(self.reference.chunks(CHUNK))
+            .any(|(now, then)| {
+                now.iter()
+                    .zip(then)
+                    .fold(false, |far, (a, b)| far | ((a - b).norm_squared() > limit))
+            })
     }
 
     /// Groups the non-zero springs of the old list by their first particle in the new order.
@@ -225,17 +250,14 @@ impl NeighbourList {
         self.carried.clear();
         let same_order = self.built_ids == ids;
         if !same_order {
-            self.id_index.clear();
-            self.id_index.extend(ids.iter().enumerate().map(|(k, &id)| (id, k as u32)));
-            self.id_index.sort_unstable();
+            self.map_old_to_new(ids);
         }
-        let (old_ids, id_index) = (&self.built_ids, &self.id_index);
+        let moved_to = &self.moved_to;
         let now = |old: u32| -> Option<u32> {
             if same_order {
                 return Some(old);
             }
-            let id = old_ids[old as usize];
-            id_index.binary_search_by_key(&id, |e| e.0).ok().map(|k| id_index[k].1)
+            Some(moved_to[old as usize]).filter(|&k| k != GONE)
         };
         for (&(i, j), spring) in self.pairs.iter().zip(&self.history) {
             // The scene zeroes the spring of a pair out of contact: nothing to carry.
@@ -270,12 +292,47 @@ impl NeighbourList {
         self.carry_start[0] = 0;
     }
 
+    /// Fills `moved_to`: the new index of each particle of the last build, or `GONE`.
+    fn map_old_to_new(&mut self, ids: &[u64]) {
+        self.moved_to.clear();
+        let (lo, hi) = ids
+            .iter()
+            .fold((u64::MAX, 0), |(lo, hi), &id| (lo.min(id), hi.max(id)));
+        if !ids.is_empty() && hi - lo <= 4 * ids.len() as u64 {
+            // Ids handed out by a counter stay in a compact range: a direct table, O(n).
+            self.id_slot.clear();
+            self.id_slot.resize((hi - lo + 1) as usize, GONE);
+            for (k, &id) in ids.iter().enumerate() {
+                self.id_slot[(id - lo) as usize] = k as u32;
+            }
+            let slot = &self.id_slot;
+            self.moved_to.extend(self.built_ids.iter().map(|&id| {
+                id.checked_sub(lo)
+                    .and_then(|d| slot.get(d as usize))
+                    .copied()
+                    .unwrap_or(GONE)
+            }));
+        } else {
+            self.id_index.clear();
+            self.id_index
+                .extend(ids.iter().enumerate().map(|(k, &id)| (id, k as u32)));
+            self.id_index.sort_unstable();
+            let index = &self.id_index;
+            self.moved_to.extend(self.built_ids.iter().map(|&id| {
+                index
+                    .binary_search_by_key(&id, |e| e.0)
+                    .map_or(GONE, |k| index[k].1)
+            }));
+        }
+    }
+
     /// Counting sort of the particles into the grid cells.
     fn bin(&mut self, x: &[Vec3], radius: &[f64]) {
         let r_max = radius.iter().cloned().fold(0.0, f64::max);
         let grid = Grid::around(x, 2.0 * r_max + self.skin, (2 * x.len()).max(64));
         self.cell_of.clear();
-        self.cell_of.extend(x.iter().map(|p| grid.index(grid.coords(p)) as u32));
+        self.cell_of
+            .extend(x.iter().map(|p| grid.index(grid.coords(p)) as u32));
         self.cell_start.clear();
         self.cell_start.resize(grid.cells() + 1, 0);
         counting_sort(&self.cell_of, &mut self.cell_start);
@@ -315,31 +372,37 @@ impl NeighbourList {
         let start = &self.cell_start;
         for cz in 0..nz {
             for cy in 0..ny {
+                // Cells are x-fastest, so three neighbouring cells of a row are one slice of
+                // slots: the forward half shell is the next cell plus four whole rows.
+                let mut rows = [0usize; 4];
+                let mut n_rows = 0;
+                for [dy, dz] in FORWARD_ROWS {
+                    if let (Some(y), Some(z)) = (
+                        cy.checked_add_signed(dy).filter(|&v| v < ny),
+                        cz.checked_add_signed(dz).filter(|&v| v < nz),
+                    ) {
+                        rows[n_rows] = grid.index([0, y, z]);
+                        n_rows += 1;
+                    }
+                }
+                let here = grid.index([0, cy, cz]);
                 for cx in 0..nx {
-                    let c = grid.index([cx, cy, cz]);
+                    let c = here + cx;
                     let (s, e) = (start[c] as usize, start[c + 1] as usize);
                     if s == e {
                         continue;
                     }
-                    for a in s..e {
-                        for b in a + 1..e {
-                            out.test(a, b);
-                        }
+                    let (lo, hi) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+                    // This cell after `a`, then the next cell in the row.
+                    let same_end = start[here + hi + 1] as usize;
+                    let mut ranges = [(0usize, 0usize); 4];
+                    for (range, &row) in ranges.iter_mut().zip(&rows[..n_rows]) {
+                        *range = (start[row + lo] as usize, start[row + hi + 1] as usize);
                     }
-                    for d in &HALF_SHELL {
-                        let (Some(ox), Some(oy), Some(oz)) = (
-                            cx.checked_add_signed(d[0]).filter(|&v| v < nx),
-                            cy.checked_add_signed(d[1]).filter(|&v| v < ny),
-                            cz.checked_add_signed(d[2]).filter(|&v| v < nz),
-                        ) else {
-                            continue;
-                        };
-                        let o = grid.index([ox, oy, oz]);
-                        let (os, oe) = (start[o] as usize, start[o + 1] as usize);
-                        for a in s..e {
-                            for b in os..oe {
-                                out.test(a, b);
-                            }
+                    for a in s..e {
+                        out.scan(a, a + 1, same_end);
+                        for &(rs, re) in &ranges[..n_rows] {
+                            out.scan(a, rs, re);
                         }
                     }
                 }
@@ -370,17 +433,26 @@ struct Emitter<'a> {
 }
 
 impl Emitter<'_> {
+    /// Tests slot `a` against slots `from..to`.
     #[inline(always)]
-    fn test(&mut self, a: usize, b: usize) {
-        let (p, q) = (&self.packed[a], &self.packed[b]);
-        let (dx, dy, dz) = (p[0] - q[0], p[1] - q[1], p[2] - q[2]);
-        let reach = p[3] + q[3] + self.skin;
-        if dx * dx + dy * dy + dz * dz < reach * reach {
-            let (i, j) = (self.sorted[a], self.sorted[b]);
-            let (i, j) = (i.min(j), i.max(j));
-            self.pairs.push((i, j));
-            self.history.push(self.carried(i, j));
+    fn scan(&mut self, a: usize, from: usize, to: usize) {
+        let packed = self.packed;
+        let p = packed[a];
+        for (q, b) in packed[from..to].iter().zip(from..) {
+            let (dx, dy, dz) = (p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+            let reach = p[3] + q[3] + self.skin;
+            if dx * dx + dy * dy + dz * dz < reach * reach {
+                self.emit(a, b);
+            }
         }
+    }
+
+    #[inline(always)]
+    fn emit(&mut self, a: usize, b: usize) {
+        let (i, j) = (self.sorted[a], self.sorted[b]);
+        let (i, j) = (i.min(j), i.max(j));
+        self.pairs.push((i, j));
+        self.history.push(self.carried(i, j));
     }
 
     #[inline(always)]
@@ -388,8 +460,11 @@ impl Emitter<'_> {
         if self.carry.is_empty() {
             return Vec3::zeros();
         }
-        let row = &self.carry[self.carry_start[i as usize] as usize..self.carry_start[i as usize + 1] as usize];
-        row.iter().find(|e| e.0 == j).map_or_else(Vec3::zeros, |e| e.1)
+        let row = &self.carry
+            [self.carry_start[i as usize] as usize..self.carry_start[i as usize + 1] as usize];
+        row.iter()
+            .find(|e| e.0 == j)
+            .map_or_else(Vec3::zeros, |e| e.1)
     }
 }
 
@@ -436,19 +511,31 @@ mod tests {
             prop::collection::vec((coord(), coord(), coord()).prop_map(vec3), 0..300),
             (
                 prop::collection::vec((coord(), coord(), coord()).prop_map(vec3), 1..5),
-                prop::collection::vec((0usize..5, (-1.0..1.0, -1.0..1.0, -1.0..1.0).prop_map(vec3)), 0..200),
+                prop::collection::vec(
+                    (0usize..5, (-1.0..1.0, -1.0..1.0, -1.0..1.0).prop_map(vec3)),
+                    0..200
+                ),
             )
                 .prop_map(|(centres, offsets)| offsets
                     .into_iter()
                     .map(|(c, o)| centres[c % centres.len()] + o * MM)
                     .collect()),
-            prop::collection::vec((0.0..0.2 * MM, 0.0..0.2 * MM, 0.0..0.2 * MM).prop_map(vec3), 0..60),
-            prop::collection::vec((-20.0 * MM..20.0 * MM).prop_map(|s| Vec3::new(s, 2.0 * MM, -1.0 * MM)), 0..200),
+            prop::collection::vec(
+                (0.0..0.2 * MM, 0.0..0.2 * MM, 0.0..0.2 * MM).prop_map(vec3),
+                0..60
+            ),
+            prop::collection::vec(
+                (-20.0 * MM..20.0 * MM).prop_map(|s| Vec3::new(s, 2.0 * MM, -MM)),
+                0..200
+            ),
             (
                 prop::collection::vec((coord(), coord(), coord()).prop_map(vec3), 1..4),
                 prop::collection::vec(0usize..4, 0..80),
             )
-                .prop_map(|(points, picks)| picks.into_iter().map(|k| points[k % points.len()]).collect()),
+                .prop_map(|(points, picks)| picks
+                    .into_iter()
+                    .map(|k| points[k % points.len()])
+                    .collect()),
         ]
     }
 
@@ -456,7 +543,11 @@ mod tests {
     fn particles() -> impl Strategy<Value = (Vec<Vec3>, Vec<f64>, f64)> {
         positions().prop_flat_map(|x| {
             let n = x.len();
-            (Just(x), prop::collection::vec(0.25 * MM..0.75 * MM, n), 0.0..0.5 * MM)
+            (
+                Just(x),
+                prop::collection::vec(0.25 * MM..0.75 * MM, n),
+                0.0..0.5 * MM,
+            )
         })
     }
 
@@ -500,9 +591,11 @@ mod tests {
             shuffle in prop::collection::vec(any::<u32>(), 300),
             keep in prop::collection::vec(prop::bool::weighted(0.8), 300),
             shift in (-1.0..1.0, -1.0..1.0, -1.0..1.0).prop_map(vec3),
+            stride in prop_oneof![Just(1u64), Just(7)],
         ) {
+            // Stride 1 takes the compact id table, stride 7 the sorted id index.
             let n = x.len();
-            let ids: Vec<u64> = (0..n as u64).map(|k| 1000 + 7 * k).collect();
+            let ids: Vec<u64> = (0..n as u64).map(|k| 1000 + stride * k).collect();
             let mut list = NeighbourList::new(skin);
             list.update(&x, &radius, &ids);
             let (pairs, history) = list.pairs_and_history_mut();
@@ -558,7 +651,8 @@ mod tests {
                 p
             };
             let before = by_id(list.pairs(), &ids);
-            prop_assert!(list.update(&x2, &r2, &ids2));
+            // Rebuilds unless the order was already sorted (then ids are unchanged).
+            prop_assert_eq!(list.update(&x2, &r2, &ids2), ids2 != ids);
             prop_assert_eq!(by_id(list.pairs(), &ids2), before);
         }
     }
@@ -566,7 +660,11 @@ mod tests {
     #[test]
     fn rebuilds_when_a_particle_moves_more_than_half_the_skin() {
         let skin = 0.2 * MM;
-        let mut x = vec![Vec3::zeros(), Vec3::new(1.1 * MM, 0.0, 0.0), Vec3::new(5.0 * MM, 0.0, 0.0)];
+        let mut x = vec![
+            Vec3::zeros(),
+            Vec3::new(1.1 * MM, 0.0, 0.0),
+            Vec3::new(5.0 * MM, 0.0, 0.0),
+        ];
         let radius = vec![0.5 * MM; 3];
         let ids = vec![10, 11, 12];
         let mut list = NeighbourList::new(skin);
@@ -576,11 +674,20 @@ mod tests {
         x[2].y += 0.49 * skin;
         assert!(!list.update(&x, &radius, &ids), "moved less than skin/2");
         x[2].y += 0.02 * skin;
-        assert!(list.update(&x, &radius, &ids), "moved more than skin/2 since the build");
-        assert!(!list.update(&x, &radius, &ids), "the reference moved with the build");
+        assert!(
+            list.update(&x, &radius, &ids),
+            "moved more than skin/2 since the build"
+        );
+        assert!(
+            !list.update(&x, &radius, &ids),
+            "the reference moved with the build"
+        );
         list.invalidate();
         assert!(list.update(&x, &radius, &ids), "invalidated");
-        assert!(list.update(&x[..2], &radius[..2], &ids[..2]), "count changed");
+        assert!(
+            list.update(&x[..2], &radius[..2], &ids[..2]),
+            "count changed"
+        );
         assert!(list.update(&x[..2], &radius[..2], &[11, 10]), "ids changed");
         assert_eq!(list.rebuilds(), 5);
     }
@@ -588,7 +695,11 @@ mod tests {
     #[test]
     fn history_survives_a_rebuild_and_new_pairs_start_at_zero() {
         let skin = 0.2 * MM;
-        let mut x = vec![Vec3::zeros(), Vec3::new(0.9 * MM, 0.0, 0.0), Vec3::new(3.0 * MM, 0.0, 0.0)];
+        let mut x = vec![
+            Vec3::zeros(),
+            Vec3::new(0.9 * MM, 0.0, 0.0),
+            Vec3::new(3.0 * MM, 0.0, 0.0),
+        ];
         let radius = vec![0.5 * MM; 3];
         let ids = vec![4, 5, 6];
         let mut list = NeighbourList::new(skin);
@@ -615,14 +726,23 @@ mod tests {
         zero.update(&[Vec3::zeros(); 3], &[0.0; 3], &[1, 2, 3]);
         assert!(zero.pairs().is_empty());
         // A non-finite position pairs with nobody and does not break the grid.
-        let x = [Vec3::zeros(), Vec3::new(f64::NAN, 0.0, 0.0), Vec3::new(f64::INFINITY, 0.0, 0.0), Vec3::new(0.5 * MM, 0.0, 0.0)];
+        let x = [
+            Vec3::zeros(),
+            Vec3::new(f64::NAN, 0.0, 0.0),
+            Vec3::new(f64::INFINITY, 0.0, 0.0),
+            Vec3::new(0.5 * MM, 0.0, 0.0),
+        ];
         list.update(&x, &[0.5 * MM; 4], &[1, 2, 3, 4]);
         assert_eq!(list.pairs(), &[(0, 3)]);
     }
 
     #[test]
     fn a_sparse_set_uses_a_bounded_grid() {
-        let x = [Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0), Vec3::new(1.0, 1.0, 1.0 + 0.5 * MM)];
+        let x = [
+            Vec3::zeros(),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0 + 0.5 * MM),
+        ];
         let mut list = NeighbourList::new(0.1 * MM);
         list.update(&x, &[0.5 * MM; 3], &[1, 2, 3]);
         assert!(list.grid.unwrap().cells() <= 64);

@@ -35,3 +35,96 @@ pub fn sphere_sphere_area(ri: f64, rj: f64, dist: f64) -> f64 {
 pub fn sphere_wall_area(r: f64, dist: f64) -> f64 {
     (PI * (r * r - dist * dist)).max(0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::tests::{interaction, Body, GLASS, TEFLON};
+    use crate::contact::{force, Contact, PairLaw};
+    use crate::Vec3;
+
+    /// Lens radius^2 from the plane of intersection at x = (d^2 - r_j^2 + r_i^2) / (2 d)
+    /// from centre i: a^2 = r_i^2 - x^2.
+    fn lens_radius_sq(ri: f64, rj: f64, d: f64) -> f64 {
+        let x = (d * d - rj * rj + ri * ri) / (2.0 * d);
+        ri * ri - x * x
+    }
+
+    #[test]
+    fn sphere_sphere_area_is_the_lens_of_intersection() {
+        for (ri, rj) in [(1e-3f64, 1e-3), (2e-3, 1e-3), (1e-3, 3e-3), (5e-4, 4.5e-4)] {
+            for fraction in [1e-4, 1e-2, 0.1, 0.3] {
+                let d = (ri + rj) - fraction * ri.min(rj);
+                let a_sq = lens_radius_sq(ri, rj, d);
+                let area = sphere_sphere_area(ri, rj, d);
+                assert!(
+                    (area / (PI * a_sq) - 1.0).abs() < 1e-9,
+                    "{ri} {rj} {d}: {area}"
+                );
+                assert!((sphere_sphere_area(rj, ri, d) / area - 1.0).abs() < 1e-14);
+            }
+        }
+        // Equal spheres: a^2 = r^2 - (d/2)^2.
+        let (r, d) = (1e-3, 1.9e-3);
+        assert!((sphere_sphere_area(r, r, d) / (PI * (r * r - 0.25 * d * d)) - 1.0).abs() < 1e-12);
+        // Zero at touching and apart.
+        assert_eq!(sphere_sphere_area(2e-3, 1e-3, 3e-3), 0.0);
+        assert_eq!(sphere_sphere_area(2e-3, 1e-3, 3.1e-3), 0.0);
+        // A sphere against a very large one is a sphere against a wall.
+        let (r, big, gap) = (1e-3, 1e2, 0.9e-3);
+        let area = sphere_sphere_area(r, big, big + gap);
+        assert!(
+            (area / sphere_wall_area(r, gap) - 1.0).abs() < 1e-4,
+            "{area}"
+        );
+    }
+
+    #[test]
+    fn sphere_wall_area_is_the_cut_circle() {
+        let r = 1e-3;
+        for dist in [0.0, 1e-4, 5e-4, 9.99e-4] {
+            let expected = PI * (r * r - dist * dist);
+            assert!((sphere_wall_area(r, dist) / expected - 1.0).abs() < 1e-14);
+        }
+        assert_eq!(sphere_wall_area(r, r), 0.0);
+        assert_eq!(sphere_wall_area(r, 1.5 * r), 0.0);
+    }
+
+    #[test]
+    fn cohesion_adds_chi_area_along_minus_normal_only() {
+        assert!(WithCohesion::ACTIVE && !NoCohesion::ACTIVE);
+        let chi = 3e4;
+        let mut pair = interaction(0.5, 0.4);
+        pair.cohesion_energy_density = chi;
+        let law = PairLaw::new(&GLASS, &TEFLON, &pair);
+        let (i, j) = (Body::new(&GLASS, 2e-3), Body::new(&TEFLON, 1e-3));
+        let dist = i.radius + j.radius - 2e-6;
+        let normal = Vec3::new(0.3, -0.5, 0.8).normalize();
+        let along = Vec3::new(1.0, 0.0, 0.0);
+        let tangent = (along - normal * along.dot(&normal)).normalize();
+        let c = Contact {
+            normal,
+            overlap: i.radius + j.radius - dist,
+            radius: i.radius * j.radius / (i.radius + j.radius),
+            mass: i.mass * j.mass / (i.mass + j.mass),
+            velocity: normal * -0.05 + tangent * 0.02,
+            area: sphere_sphere_area(i.radius, j.radius, dist),
+        };
+        assert!(c.area > 0.0);
+        for h in [0.0, 1e-7] {
+            let (mut s_with, mut s_without) = (tangent * 1e-8, tangent * 1e-8);
+            let (f_with, t_with) = force::<WithCohesion>(&law, &c, &mut s_with, h);
+            let (f_without, t_without) = force::<NoCohesion>(&law, &c, &mut s_without, h);
+            // The friction limit and the spring do not see the cohesion.
+            assert_eq!(t_with, t_without);
+            assert_eq!(s_with, s_without);
+            let pull = normal * (-chi * c.area);
+            let scale = f_without.norm().max(pull.norm());
+            assert!(
+                (f_with - f_without - pull).norm() < 1e-13 * scale,
+                "{f_with} - {f_without} vs {pull}"
+            );
+            assert!(pull.norm() > 1e-3 * f_without.norm());
+        }
+    }
+}

@@ -37,3 +37,77 @@ pub fn normal_force(k: f64, alpha: f64, mass: f64, overlap: f64, approach: f64) 
 pub fn contact_time(e_star: f64, radius: f64, mass: f64, speed: f64) -> f64 {
     2.87 * (mass * mass / (radius * e_star * e_star * speed)).powf(0.2)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::tests::{collide, interaction, Body, SOFT};
+    use crate::contact::PairLaw;
+
+    #[test]
+    fn damping_matches_the_table_of_references_7_1() {
+        // references.md 7.1, inverse table (5 significant figures).
+        for (e, alpha) in [
+            (0.97, 0.02168),
+            (0.95, 0.03650),
+            (0.9, 0.07495),
+            (0.8, 0.15843),
+            (0.5, 0.48177),
+            (0.3, 0.80019),
+        ] {
+            let got = damping_from_restitution(e);
+            assert!(
+                (got - alpha).abs() < 5e-6,
+                "e = {e}: alpha {got}, table {alpha}"
+            );
+        }
+        assert_eq!(damping_from_restitution(1.0), 0.0);
+        // The closed form, sqrt(5) (-ln e) / sqrt(pi^2 + ln^2 e), at a value off the table.
+        let l = 0.1f64.ln();
+        let expected = 5f64.sqrt() * -l / (PI * PI + l * l).sqrt();
+        assert!((damping_from_restitution(0.1) / expected - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn normal_force_is_hertz_plus_a_dashpot_against_the_approach() {
+        let (k, alpha, m, delta): (f64, f64, f64, f64) = (2.5e5, 0.3, 1e-6, 1e-5);
+        let elastic = k * delta.powf(1.5);
+        assert!((normal_force(k, alpha, m, delta, 0.0) / elastic - 1.0).abs() < 1e-14);
+        // Closing in (approach < 0) pushes harder, separating pulls back, by eta |v|.
+        let eta = alpha * (m * k).sqrt() * delta.powf(0.25);
+        let closing = normal_force(k, alpha, m, delta, -0.2);
+        let opening = normal_force(k, alpha, m, delta, 0.2);
+        assert!((closing - (elastic + 0.2 * eta)).abs() < 1e-14 * closing);
+        assert!((opening - (elastic - 0.2 * eta)).abs() < 1e-14 * closing);
+        // Not clipped at zero: the attraction at the end of a damped contact is kept.
+        assert!(normal_force(k, alpha, m, delta, 10.0) < 0.0);
+        assert!((stiffness(3e6, 4e-4) - 4.0 / 3.0 * 3e6 * 0.02).abs() < 1e-9);
+    }
+
+    #[test]
+    fn contact_time_matches_the_check_of_references_7_1() {
+        // d = 1 mm, rho = 2000, E = 5e6, nu = 0.45, v = 1 m/s, two equal spheres:
+        // formula 1.1679e-4 s, numeric contact duration 1.1672e-4 s.
+        let law = PairLaw::new(&SOFT, &SOFT, &interaction(1.0, 0.0));
+        let ball = Body::new(&SOFT, 1e-3);
+        let (radius, mass) = (0.5 * ball.radius, 0.5 * ball.mass);
+        let formula = contact_time(law.e_star, radius, mass, 1.0);
+        assert!(
+            (formula / 1.1679e-4 - 1.0).abs() < 5e-5,
+            "formula {formula}"
+        );
+        let numeric = collide(&law, ball, Some(ball), 1.0, formula / 2000.0).duration;
+        assert!(
+            (numeric / 1.1672e-4 - 1.0).abs() < 5e-5,
+            "numeric {numeric}"
+        );
+        assert!((numeric / formula - 1.0).abs() < 1e-3);
+        // Hertz's scaling: v^-1/5, m*^2/5, R*^-1/5, E*^-2/5.
+        let t = |e: f64, r: f64, m: f64, v: f64| contact_time(e, r, m, v) / formula;
+        let (e, r, m) = (law.e_star, radius, mass);
+        assert!((t(e, r, m, 32.0) - 0.5).abs() < 1e-14);
+        assert!((t(e, r, 32.0 * m, 1.0) - 4.0).abs() < 1e-13);
+        assert!((t(e, 32.0 * r, m, 1.0) - 0.5).abs() < 1e-14);
+        assert!((t(32.0 * e, r, m, 1.0) - 0.25).abs() < 1e-14);
+    }
+}

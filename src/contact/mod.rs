@@ -106,3 +106,289 @@ pub fn force<C: cohesion::Cohesion>(
     }
     (c.normal * normal_total + tangential, tangential)
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    //! Head-on collisions integrated as the scene does (velocity Verlet with half kicks, the
+    //! force evaluated after the drift with the half-kicked velocity), through [`force`].
+
+    use super::cohesion::NoCohesion;
+    use super::*;
+
+    /// A sphere: radius (m) and mass (kg).
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct Body {
+        pub radius: f64,
+        pub mass: f64,
+    }
+
+    impl Body {
+        pub fn new(material: &Material, diameter: f64) -> Self {
+            Self {
+                radius: 0.5 * diameter,
+                mass: material.density * std::f64::consts::PI / 6.0 * diameter.powi(3),
+            }
+        }
+    }
+
+    /// What one integrated collision gives.
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct Impact {
+        /// -v_out / v_in of the relative normal velocity.
+        pub restitution: f64,
+        /// Kinetic energy after / before.
+        pub energy_ratio: f64,
+        /// From first touch to separation (interpolated within the last drift), s.
+        pub duration: f64,
+        /// Largest overlap, m.
+        pub max_overlap: f64,
+    }
+
+    pub(crate) const SOFT: Material = Material {
+        density: 2000.0,
+        youngs_modulus: 5e6,
+        poisson_ratio: 0.45,
+    };
+    pub(crate) const GLASS: Material = Material {
+        density: 2500.0,
+        youngs_modulus: 70e9,
+        poisson_ratio: 0.22,
+    };
+    pub(crate) const TEFLON: Material = Material {
+        density: 2150.0,
+        youngs_modulus: 0.5e9,
+        poisson_ratio: 0.46,
+    };
+
+    pub(crate) fn interaction(restitution: f64, friction: f64) -> Interaction {
+        Interaction {
+            restitution,
+            friction,
+            cohesion_energy_density: 0.0,
+        }
+    }
+
+    /// R* and m* of a contact of `i` with `j`, or with a wall (`None`: R* = r, m* = m).
+    pub(crate) fn effective(i: Body, j: Option<Body>) -> (f64, f64) {
+        match j {
+            Some(j) => (
+                i.radius * j.radius / (i.radius + j.radius),
+                i.mass * j.mass / (i.mass + j.mass),
+            ),
+            None => (i.radius, i.mass),
+        }
+    }
+
+    /// Head-on collision along x of `i` with `j` (centre-of-mass frame) or with a fixed wall
+    /// (`j = None`), closing in at `v_in`, with the step `h`. Starts at first touch.
+    pub(crate) fn collide(law: &PairLaw, i: Body, j: Option<Body>, v_in: f64, h: f64) -> Impact {
+        let (radius, mass) = effective(i, j);
+        let mj = j.map_or(f64::INFINITY, |j| j.mass);
+        let reach = i.radius + j.map_or(0.0, |j| j.radius);
+        // i on the right moving left; j (or the wall's plane at x = 0) on the left.
+        let (mut xi, mut vi) = (reach, -v_in * mass / i.mass);
+        let (mut xj, mut vj) = (0.0, if j.is_some() { v_in * mass / mj } else { 0.0 });
+        let energy =
+            |vi: f64, vj: f64| 0.5 * i.mass * vi * vi + j.map_or(0.0, |j| 0.5 * j.mass * vj * vj);
+        let energy_in = energy(vi, vj);
+        let mut shear = Vec3::zeros();
+        let (mut force_x, mut t, mut max_overlap) = (0.0, 0.0, 0.0f64);
+        let mut overlap_before = 0.0;
+        let duration = loop {
+            vi += force_x / i.mass * 0.5 * h;
+            vj -= force_x / mj * 0.5 * h;
+            xi += vi * h;
+            xj += vj * h;
+            let overlap = reach - (xi - xj);
+            if overlap <= 0.0 {
+                // Separated during this drift (positions are linear in it): no force from now on.
+                break t + h * overlap_before / (overlap_before - overlap);
+            }
+            t += h;
+            assert!(t < 1.0, "no separation");
+            max_overlap = max_overlap.max(overlap);
+            overlap_before = overlap;
+            let c = Contact {
+                normal: Vec3::x(),
+                overlap,
+                radius,
+                mass,
+                velocity: Vec3::new(vi - vj, 0.0, 0.0),
+                area: 0.0,
+            };
+            let (f, tangential) = force::<NoCohesion>(law, &c, &mut shear, h);
+            assert_eq!(tangential, Vec3::zeros());
+            force_x = f.x;
+            vi += force_x / i.mass * 0.5 * h;
+            vj -= force_x / mj * 0.5 * h;
+        };
+        Impact {
+            restitution: (vi - vj) / v_in,
+            energy_ratio: energy(vi, vj) / energy_in,
+            duration,
+            max_overlap,
+        }
+    }
+
+    /// The three kinds of contact of the tests: (name, law for `e`, i, j).
+    pub(crate) fn cases(e: f64) -> Vec<(&'static str, PairLaw, Body, Option<Body>)> {
+        let dry = interaction(e, 0.0);
+        vec![
+            (
+                "equal soft spheres 1 mm",
+                PairLaw::new(&SOFT, &SOFT, &dry),
+                Body::new(&SOFT, 1e-3),
+                Some(Body::new(&SOFT, 1e-3)),
+            ),
+            (
+                "glass 6 mm on teflon 2 mm",
+                PairLaw::new(&GLASS, &TEFLON, &dry),
+                Body::new(&GLASS, 6e-3),
+                Some(Body::new(&TEFLON, 2e-3)),
+            ),
+            (
+                "teflon 6 mm on a glass wall",
+                PairLaw::new(&TEFLON, &GLASS, &dry),
+                Body::new(&TEFLON, 6e-3),
+                None,
+            ),
+        ]
+    }
+
+    pub(crate) fn contact_time(law: &PairLaw, i: Body, j: Option<Body>, v_in: f64) -> f64 {
+        let (radius, mass) = effective(i, j);
+        hertz::contact_time(law.e_star, radius, mass, v_in)
+    }
+
+    const SPEEDS: [f64; 4] = [0.01, 0.1, 1.0, 5.0];
+
+    #[test]
+    fn effective_moduli_of_one_and_of_two_materials() {
+        // One material: OpenFOAM's Estar = E / (2 (1 - nu^2)), Gstar = G / (2 (2 - nu)).
+        let law = PairLaw::new(&SOFT, &SOFT, &interaction(0.5, 0.3));
+        let (e, nu) = (SOFT.youngs_modulus, SOFT.poisson_ratio);
+        let g = e / (2.0 * (1.0 + nu));
+        assert!((law.e_star / (e / (2.0 * (1.0 - nu * nu))) - 1.0).abs() < 1e-14);
+        assert!((law.g_star / (g / (2.0 * (2.0 - nu))) - 1.0).abs() < 1e-14);
+        assert_eq!(law.friction, 0.3);
+        assert_eq!(law.alpha, hertz::damping_from_restitution(0.5));
+        // Two materials, by hand (glass 70 GPa / 0.22, teflon 0.5 GPa / 0.46).
+        let law = PairLaw::new(&GLASS, &TEFLON, &interaction(0.5, 0.3));
+        let e_star = 1.0 / ((1.0 - 0.22 * 0.22) / 70e9 + (1.0 - 0.46 * 0.46) / 0.5e9);
+        let g_star = 1.0 / (2.0 * 1.78 * 1.22 / 70e9 + 2.0 * 1.54 * 1.46 / 0.5e9);
+        assert!((law.e_star / e_star - 1.0).abs() < 1e-14);
+        assert!((law.g_star / g_star - 1.0).abs() < 1e-14);
+        assert_eq!(law, PairLaw::new(&TEFLON, &GLASS, &interaction(0.5, 0.3)));
+    }
+
+    #[test]
+    fn restitution_is_recovered_at_every_speed_and_pair() {
+        // h = t_contact(v) / 200. The damping is evaluated with the half-kicked velocity (as in
+        // the scene), so the error in e is first order in h: about 0.9 % at e = 0.1.
+        let mut worst: f64 = 0.0;
+        println!("case                           e    v_in   e measured   rel. error");
+        for e in [0.1, 0.3, 0.5, 0.8, 0.95, 1.0] {
+            let bound = if e < 0.2 {
+                1e-2
+            } else if e < 1.0 {
+                3e-3
+            } else {
+                1e-5
+            };
+            let mut measured = Vec::new();
+            for (name, law, i, j) in cases(e) {
+                for v_in in SPEEDS {
+                    let h = contact_time(&law, i, j, v_in) / 200.0;
+                    let impact = collide(&law, i, j, v_in, h);
+                    let error = (impact.restitution - e).abs() / e;
+                    println!(
+                        "{name:28} {e:5.2} {v_in:6.2} {:12.8} {error:10.2e}",
+                        impact.restitution
+                    );
+                    assert!(error < bound, "{name}, e = {e}, v = {v_in}: {impact:?}");
+                    worst = worst.max(error);
+                    measured.push(impact.restitution);
+                }
+            }
+            // Hertz with Tsuji damping (delta^1/4) and h scaled with t_contact(v): the discrete
+            // collision is the same in every case up to round-off. A dashpot of another
+            // exponent, or a v-dependence in contact_time that is not Hertz's, breaks this.
+            let spread = measured
+                .iter()
+                .fold(0.0f64, |s, m| s.max((m - measured[0]).abs()));
+            assert!(
+                spread < 1e-9,
+                "e = {e}: restitution depends on speed or pair, {measured:?}"
+            );
+        }
+        println!("worst relative restitution error {worst:.2e}");
+    }
+
+    #[test]
+    fn energy_error_falls_at_second_order() {
+        // e = 1, mu = 0: kinetic energy after separation (then constant) against before.
+        let (law, i, j) = (
+            PairLaw::new(&SOFT, &SOFT, &interaction(1.0, 0.0)),
+            Body::new(&SOFT, 1e-3),
+            Some(Body::new(&SOFT, 1e-3)),
+        );
+        let v_in = 1.0;
+        let t_c = contact_time(&law, i, j, v_in);
+        let steps = [10.0, 20.0, 40.0, 80.0, 160.0];
+        let errors: Vec<f64> = steps
+            .iter()
+            .map(|n| (collide(&law, i, j, v_in, t_c / n).energy_ratio - 1.0).abs())
+            .collect();
+        let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        println!("    N   |KE_out/KE_in - 1|   order");
+        println!("{:5} {:18.3e}", steps[0], errors[0]);
+        for k in 1..steps.len() {
+            println!("{:5} {:18.3e} {:8.3}", steps[k], errors[k], orders[k - 1]);
+        }
+        // Least-squares slope of log(error) against log(N) over the whole table.
+        let xs: Vec<f64> = steps.iter().map(|n| n.log2()).collect();
+        let ys: Vec<f64> = errors.iter().map(|e| e.log2()).collect();
+        let (mx, my) = (xs.iter().sum::<f64>() / 5.0, ys.iter().sum::<f64>() / 5.0);
+        let slope = -xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum::<f64>()
+            / xs.iter().map(|x| (x - mx) * (x - mx)).sum::<f64>();
+        println!("least-squares order {slope:.3}");
+        // The contact begins and ends between steps (the Hertz force is not smooth at zero
+        // overlap), so the pairwise order wanders about 2; the finer pairs and the fit hold.
+        for &order in &orders[2..] {
+            assert!((1.7..=2.5).contains(&order), "orders {orders:?}");
+        }
+        assert!((1.7..=2.5).contains(&slope), "least-squares order {slope}");
+        assert!(errors[4] < 1e-5, "errors {errors:?}");
+    }
+
+    #[test]
+    fn measured_duration_and_overlap_of_an_elastic_impact() {
+        // Undamped Hertz: duration 2.868 (m*^2/(R* E*^2 v))^(1/5) (contact_time uses 2.87) and
+        // largest overlap (5 m* v^2 / (4 k))^(2/5).
+        let mut worst: f64 = 0.0;
+        for (name, law, i, j) in cases(1.0) {
+            for v_in in SPEEDS {
+                let t_c = contact_time(&law, i, j, v_in);
+                let impact = collide(&law, i, j, v_in, t_c / 400.0);
+                let (radius, mass) = effective(i, j);
+                let k = hertz::stiffness(law.e_star, radius);
+                let overlap = (1.25 * mass * v_in * v_in / k).powf(0.4);
+                let duration_error = impact.duration / t_c - 1.0;
+                assert!(
+                    duration_error.abs() < 1e-3,
+                    "{name}, v = {v_in}: {impact:?}, t_c {t_c}"
+                );
+                assert!(
+                    (impact.max_overlap / overlap - 1.0).abs() < 1e-4,
+                    "{name}, v = {v_in}: {impact:?}, delta_max {overlap}"
+                );
+                worst = worst.max(duration_error.abs());
+            }
+        }
+        println!("measured duration against contact_time: worst {worst:.2e}");
+    }
+}

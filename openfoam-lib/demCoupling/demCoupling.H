@@ -1,0 +1,280 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | OpenFOAM: The Open Source CFD Toolbox
+   \\    /   O peration     |
+    \\  /    A nd           | www.openfoam.com
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of the demPimpleFoam project (GPL-3.0-or-later), built
+    against OpenFOAM v1912.
+
+Class
+    Foam::demCoupling
+
+Description
+    The particles of a CFD-DEM run, as the fluid solver sees them.
+
+    The particle physics (contacts, walls, drag, sub-stepping) lives in the
+    Rust crate `dem` behind the cxx bridge src/bridge.rs; this class is the
+    only C++ that knows Rust exists (design.md section 1).  It does what
+    OpenFOAM does best and nothing else:
+      - reads constant/demProperties (plus constant/g and rho, nu from
+        constant/transportProperties) into the bridge's Settings;
+      - hands the wall patches to the DEM once, as triangles;
+      - locates the particles in cells (previous cell, its face neighbours,
+        then the mesh octree) and removes those that left the mesh;
+      - interpolates U (and curl(U)/2, grad(p) when asked) at the particles;
+      - turns the DEM's per-cell sums into the fields the fluid needs:
+        voidage eps, Ksp = K/rho_f [1/s] and KUp = K Up/rho_f [m/s^2]
+        (design.md sections 4.1, 4.2);
+      - writes the particles in OpenFOAM's lagrangian format (cloud "dem")
+        whenever runTime.write() writes, plus one row of
+        postProcessing/dem/<startTime>/dem.dat and one log line a step.
+
+    Without constant/demProperties, or with an empty particle list, it does
+    no work: eps = 1, Ksp = 0, KUp = 0 and ddtVoidage() = 0, so the solver
+    reduces to pimpleFoam bit for bit.
+
+    demProperties (annotated in cases/settlingSphere/constant/demProperties):
+    \verbatim
+    coupling
+    {
+        formulation           A;      // A (default, fluid carries eps grad p) | B
+        dragModel             SchillerNaumann;  // none | SchillerNaumann | ErgunWenYu
+        pressureGradientForce on;     // optional, default on
+        fluidTorque           on;     // optional, default on
+        minVoidage            0.3;    // optional, default 0.3
+    }
+    collisionResolutionSteps 30;
+    minImpactVelocity        0.1;     // optional, default 0.1 m/s
+    neighbourSkin            0.5;     // optional, default 0.5
+    materials      { glass { density 2500; youngsModulus 5e6; poissonRatio 0.45; } }
+    wallMaterial   glass;
+    pairInteraction { restitution 0.5; friction 0.5; cohesionEnergyDensity 0; }
+    wallInteraction { restitution 0.5; friction 0.3; cohesionEnergyDensity 0; }
+    particles
+    (
+        { position (0.005 0.045 0.005); diameter 1e-4; material glass; }
+    );
+    \endverbatim
+
+SourceFiles
+    demCoupling.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef demCoupling_H
+#define demCoupling_H
+
+#include "volFields.H"
+#include "IOdictionary.H"
+#include "IOField.H"
+#include "OFstream.H"
+#include "autoPtr.H"
+
+// The Rust scene stays opaque here, so the solver never sees a Rust header
+namespace dem
+{
+    struct Scene;
+}
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+class passiveParticleCloud;
+
+/*---------------------------------------------------------------------------*\
+                         Class demCoupling Declaration
+\*---------------------------------------------------------------------------*/
+
+class demCoupling
+:
+    public regIOobject
+{
+public:
+
+    //- The fluid equations (design.md section 4.1)
+    enum formulationType
+    {
+        A,      //!< the fluid carries eps grad p (the seed, CFDEM model A)
+        B       //!< the fluid carries grad p (DPMFoam, CFDEM model B)
+    };
+
+
+private:
+
+    // Private data
+
+        const fvMesh& mesh_;
+
+        //- Fluid velocity and kinematic pressure p/rho_f
+        const volVectorField& U_;
+        const volScalarField& p_;
+
+        //- constant/demProperties, when present
+        autoPtr<IOdictionary> dict_;
+
+        //- The Rust scene (owned; released in the destructor)
+        dem::Scene* scene_;
+
+        //- Particles are present: locate, interpolate, evolve, write
+        bool active_;
+
+        //- dragModel != none: the fluid sees the particles and vice versa
+        bool coupled_;
+
+        formulationType formulation_;
+        bool pressureGradientForce_;
+        bool fluidTorque_;
+
+        //- Fluid volume fraction [-], written
+        volScalarField voidage_;
+
+        //- Exchange coefficient K/rho_f [1/s]
+        volScalarField Ksp_;
+
+        //- Exchange momentum K Up/rho_f [m/s^2]
+        volVectorField KUp_;
+
+        //- Cell of each particle, in the scene's order (-1: left the mesh)
+        labelList cells_;
+
+        //- Fluid quantities at the particles, handed to Rust as slices
+        vectorField Ufluid_;
+        vectorField halfVorticity_;
+        vectorField gradp_;
+        scalarField voidageAtParticles_;
+
+        //- Particles removed because they left the mesh, since start
+        label nLost_;
+
+        //- postProcessing/dem/<startTime>/dem.dat
+        autoPtr<OFstream> datFile_;
+
+        //- Lagrangian output, refilled from the scene at each write
+        mutable autoPtr<passiveParticleCloud> cloud_;
+        mutable autoPtr<IOField<scalar>> d_;
+        mutable autoPtr<IOField<vector>> Up_;
+        mutable autoPtr<IOField<vector>> omega_;
+
+
+    // Private Member Functions
+
+        //- Read demProperties (and g, transportProperties), build the scene
+        void readSettings();
+
+        //- Hand the wall patches' faces to the DEM as triangles
+        void setWalls();
+
+        //- The cell holding p, starting from hint (may be -1); -1 outside
+        label findCell(const point& p, const label hint) const;
+
+        //- Locate all particles from their previous cells; returns how many
+        //  have no cell
+        label locate();
+
+        //- Remove the particles without a cell and keep cells_ in step
+        void removeLost();
+
+        //- Fluid velocity (vorticity, pressure gradient) at the particles
+        void interpolateFluid();
+
+        //- Per-cell voidage and exchange fields from the scene
+        void exchange();
+
+        //- No copy construct
+        demCoupling(const demCoupling&) = delete;
+
+        //- No copy assignment
+        void operator=(const demCoupling&) = delete;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("demCoupling");
+
+
+    // Constructors
+
+        //- Construct from the fluid velocity and kinematic pressure;
+        //  reads constant/demProperties if present
+        demCoupling(const volVectorField& U, const volScalarField& p);
+
+
+    //- Destructor
+    virtual ~demCoupling();
+
+
+    // Member Functions
+
+        //- Particles present (false: single-phase, the DEM does no work)
+        bool active() const
+        {
+            return active_;
+        }
+
+        //- The fluid equations to solve
+        formulationType formulation() const
+        {
+            return formulation_;
+        }
+
+        //- Advance the particles over the current fluid time step, then
+        //  update voidage, Ksp and KUp; call after ++runTime
+        void evolve();
+
+        //- Fluid volume fraction eps [-]
+        const volScalarField& voidage() const
+        {
+            return voidage_;
+        }
+
+        //- Implicit exchange coefficient K/rho_f [1/s]
+        const volScalarField& Ksp() const
+        {
+            return Ksp_;
+        }
+
+        //- Explicit exchange source K Up/rho_f [m/s^2]
+        const volVectorField& KUp() const
+        {
+            return KUp_;
+        }
+
+        //- d(eps)/dt, the source of the pressure equation; exactly zero
+        //  when the fluid does not see particles
+        tmp<volScalarField> ddtVoidage() const;
+
+
+    // Write
+
+        //- Writes the particles (cloud "dem") whenever runTime.write() does
+        virtual bool writeObject
+        (
+            IOstream::streamFormat fmt,
+            IOstream::versionNumber ver,
+            IOstream::compressionType cmp,
+            const bool valid
+        ) const;
+
+        //- Nothing of its own to write
+        virtual bool writeData(Ostream&) const
+        {
+            return true;
+        }
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,36 @@
+// Solve the Momentum equation
+
+MRF.correctBoundaryVelocity(U);
+
+// The factor of grad p in the fluid momentum (design.md 4.1): eps in
+// formulation A (the seed's), 1 in formulation B (DPMFoam's)
+volScalarField voidageGradp("voidageGradp", voidage);
+if (dem.formulation() == demCoupling::B)
+{
+    voidageGradp = dimensionedScalar("one", dimless, 1.0);
+}
+
+// Convection by the flux of voidage*U, with pimpleFoam's scheme div(phi,U)
+voidagePhi = fvc::interpolate(voidage)*phi;
+
+tmp<fvVectorMatrix> tUEqn
+(
+    fvm::ddt(voidage, U) + fvm::div(voidagePhi, U, "div(phi,U)")
+  + MRF.DDt(voidage, U)
+  + turbulence->divDevReff(U)
+ ==
+    fvOptions(U)
+  - fvm::Sp(dem.Ksp(), U) + dem.KUp()
+);
+fvVectorMatrix& UEqn = tUEqn.ref();
+
+UEqn.relax();
+
+fvOptions.constrain(UEqn);
+
+if (pimple.momentumPredictor())
+{
+    solve(UEqn == -voidageGradp*fvc::grad(p));
+
+    fvOptions.correct(U);
+}
