@@ -294,6 +294,20 @@ fn load_state(path: &str) -> Option<Vec<ParticleInit>> {
     Some(out)
 }
 
+/// CPU time of all this process's threads so far, s (from /proc/self/task/*/schedstat, ns;
+/// 0 where unavailable). Beside the wall time it shows whether a block was descheduled by
+/// other work on the machine.
+fn cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return 0.0;
+    };
+    tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .sum::<f64>()
+        * 1e-9
+}
+
 /// Peak resident set of this process (VmHWM), KiB.
 fn peak_rss_kib() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -447,18 +461,22 @@ fn main() {
 
     // Timed blocks.
     let mut rates = Vec::new();
+    let mut cpu_rates = Vec::new();
     let mut end = last;
     for b in 0..blocks {
-        let start = Instant::now();
+        let (start, cpu_start) = (Instant::now(), cpu_seconds());
         let (report, taken) = run(&mut scene, block, k);
         let seconds = start.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - cpu_start;
         let rate = (n * taken) as f64 / seconds;
         rates.push(rate);
+        cpu_rates.push((n * taken) as f64 / cpu);
         end = report;
         println!(
-            "block {}: {block} steps ({taken} sub-steps) in {seconds:.3} s = {rate:.4e} particle-steps/s ({:.3} us per particle-step); KE {:.3e} J, Z = {:.3}",
+            "block {}: {block} steps ({taken} sub-steps) in {seconds:.3} s = {rate:.4e} particle-steps/s ({:.3} us per particle-step); CPU {cpu:.3} s ({:.4e} particle-steps per CPU second); KE {:.3e} J, Z = {:.3}",
             b + 1,
             1e6 / rate,
+            (n * taken) as f64 / cpu,
             report.kinetic_energy,
             2.0 * report.contacts as f64 / n as f64
         );
@@ -473,11 +491,12 @@ fn main() {
     );
     // One line for scripts (benches/peers/run reads it).
     println!(
-        "RESULT code=dem scene={} N={} particle_steps_per_s={:.4e} us_per_particle_step={:.4} coordination={:.3} ke={:.3e} peak_rss_mib={:.1}",
+        "RESULT code=dem scene={} N={} particle_steps_per_s={:.4e} us_per_particle_step={:.4} per_cpu_second={:.4e} coordination={:.3} ke={:.3e} peak_rss_mib={:.1}",
         bed.name(),
         n,
         median_rate,
         1e6 / median_rate,
+        median(&cpu_rates),
         2.0 * end.contacts as f64 / n as f64,
         end.kinetic_energy,
         rss.unwrap_or(0) as f64 / 1024.0

@@ -64,7 +64,17 @@ pub struct Scene {
     kernel: ForceKernel,
     buffers: Vec<ForceBuffer>,
     forces_current: bool,
+    speed_hold: SpeedHold,
     next_id: u64,
+}
+
+/// The approach speed that sets the sub-step, kept for one contact duration.
+#[derive(Clone, Copy, Debug, Default)]
+struct SpeedHold {
+    /// m/s
+    speed: f64,
+    /// s
+    time_left: f64,
 }
 
 impl Scene {
@@ -111,6 +121,7 @@ impl Scene {
             kernel,
             buffers: Vec::new(),
             forces_current: false,
+            speed_hold: SpeedHold::default(),
             next_id: 0,
         };
         for p in initial {
@@ -201,13 +212,27 @@ impl Scene {
     }
 
     /// DEM step: the Hertz contact duration of the stiffest contact the scene can have, at
-    /// the current approach speed, over `collisionResolutionSteps`, s.
+    /// the approach speed, over `collisionResolutionSteps`, s. The approach speed is the
+    /// fastest particle's, held for one contact duration: a contact under way keeps the
+    /// resolution its impact speed needs while the particle slows down inside it.
     pub fn substep(&self) -> f64 {
+        self.substep_at(self.fastest_speed().max(self.speed_hold.speed))
+    }
+
+    fn fastest_speed(&self) -> f64 {
+        self.particles
+            .v
+            .iter()
+            .map(|v| v.norm_squared())
+            .fold(0.0, f64::max)
+            .sqrt()
+    }
+
+    fn substep_at(&self, v_max: f64) -> f64 {
         let p = &self.particles;
         if p.is_empty() {
             return f64::INFINITY;
         }
-        let v_max = p.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
         // Two particles may close in at twice the fastest speed; walls at the fastest.
         let pair_speed = (2.0 * v_max).max(self.config.min_impact_velocity);
         let wall_speed = v_max.max(self.config.min_impact_velocity);
@@ -245,6 +270,22 @@ impl Scene {
         t / self.config.collision_resolution_steps
     }
 
+    /// Updates the held approach speed for a step of `dt` and returns the sub-step.
+    fn hold_speed(&mut self, dt: f64) -> f64 {
+        let v_now = self.fastest_speed();
+        let hold = &mut self.speed_hold;
+        if v_now >= hold.speed || hold.time_left <= 0.0 {
+            let contact = self.substep_at(v_now) * self.config.collision_resolution_steps;
+            self.speed_hold = SpeedHold {
+                speed: v_now,
+                time_left: dt + contact,
+            };
+        }
+        let h = self.substep_at(self.speed_hold.speed);
+        self.speed_hold.time_left -= dt;
+        h
+    }
+
     /// Advances the particles by one fluid step `dt`, holding the fluid at its values at the
     /// particles (3 n or n doubles each; empty when the scene is not coupled).
     pub fn advance(
@@ -272,7 +313,7 @@ impl Scene {
         if n == 0 {
             return Ok(ffi::StepReport::default());
         }
-        let substeps = (dt / self.substep()).ceil().max(1.0);
+        let substeps = (dt / self.hold_speed(dt)).ceil().max(1.0);
         if substeps > 1e9 {
             return Err(format!(
                 "evolve: {substeps} DEM sub-steps for one fluid step: check youngsModulus"

@@ -290,12 +290,12 @@ void Foam::demCoupling::setWalls()
     // All wall faces as one patch, so a point shared by two wall patches
     // (a box edge) keeps one index and the walls form one connected surface
     DynamicList<label> wallFaces;
-    wordList wallPatches;
+    string wallPatches;
     for (const polyPatch& pp : mesh_.boundaryMesh())
     {
         if (isA<wallPolyPatch>(pp))
         {
-            wallPatches.append(pp.name());
+            wallPatches += (wallPatches.empty() ? "" : " ") + pp.name();
             forAll(pp, i)
             {
                 wallFaces.append(pp.start() + i);
@@ -340,7 +340,7 @@ void Foam::demCoupling::setWalls()
             << "wall patches: " << e.what() << exit(FatalError);
     }
 
-    Info<< "DEM: wall patches " << flatOutput(wallPatches) << ": "
+    Info<< "DEM: wall patches (" << wallPatches.c_str() << "): "
         << walls.size() << " faces, " << points.size() << " points, "
         << triangles.size() << " triangles" << endl;
 }
@@ -633,6 +633,14 @@ Foam::demCoupling::demCoupling
     }
 
     active_ = true;
+
+    if (isDir(runTime.timePath()/cloud::prefix/"dem"))
+    {
+        WarningInFunction
+            << "the particles start from constant/demProperties, not from "
+            << runTime.timeName()/cloud::prefix/"dem"
+            << " (restarts are not supported yet)" << endl;
+    }
 
     setWalls();
 

@@ -111,7 +111,13 @@ mod tests {
             area: sphere_sphere_area(i.radius, j.radius, dist),
         };
         assert!(c.area > 0.0);
-        for h in [0.0, 1e-7] {
+        // Sticking and sliding (the Coulomb limit ignores the cohesive pull, as LIGGGHTS'
+        // tangential_reduce off).
+        for (h, slip) in [(0.0, 0.02), (1e-7, 0.02), (1e-7, 20.0)] {
+            let c = Contact {
+                velocity: normal * -0.05 + tangent * slip,
+                ..c
+            };
             let (mut s_with, mut s_without) = (tangent * 1e-8, tangent * 1e-8);
             let (f_with, t_with) = force::<WithCohesion>(&law, &c, &mut s_with, h);
             let (f_without, t_without) = force::<NoCohesion>(&law, &c, &mut s_without, h);
@@ -125,6 +131,10 @@ mod tests {
                 "{f_with} - {f_without} vs {pull}"
             );
             assert!(pull.norm() > 1e-3 * f_without.norm());
+            if slip > 1.0 {
+                let f_n = f_without.dot(&normal);
+                assert!((t_with.norm() / (law.friction * f_n) - 1.0).abs() < 1e-12);
+            }
         }
     }
 }
