@@ -450,7 +450,13 @@ fn main() {
         "settled: {settle} steps ({substeps} sub-steps{}) in {settle_time:.2} s; KE {ke:.3e} J (peak of the 1000-step samples {ke_peak:.3e} J, ratio {:.1e}: {}); coordination number 2*contacts/N = {z:.3} (with walls {:.3})",
         if substeps == settle { ", all 1e-5 s" } else { ": some shorter than 1e-5 s, the fastest particle exceeded IMPACT_SPEED / 2" },
         ke / ke_peak,
-        if ke < 1e-3 * ke_peak { "decayed" } else { "NOT decayed: settle longer" },
+        if loaded.is_some() {
+            "started from a settled bed"
+        } else if ke < 1e-3 * ke_peak {
+            "decayed"
+        } else {
+            "NOT decayed: settle longer"
+        },
         (2 * last.contacts + last.wall_contacts) as f64 / n as f64
     );
 

@@ -2,7 +2,7 @@
 //! design.md 4.2, 4.4): per-cell solid volume -> voidage, exchange coefficient and momentum.
 
 use crate::drag;
-use crate::particles::{vectors, Particles};
+use crate::particles::{retain_flagged, vectors, Particles};
 use crate::settings::{Coupling, Formulation};
 use crate::Vec3;
 use std::f64::consts::PI;
@@ -87,8 +87,21 @@ impl FluidAtParticles {
         Ok(())
     }
 
-    pub fn clear(&mut self) {
-        *self = Self::default();
+    /// Keeps the values of the particles that stay (as `Particles::retain`), so the exchange
+    /// right after a removal still sees the step's fluid.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filter<T>(values: &mut Vec<T>, keep: &[bool]) {
+            if values.len() == keep.len() {
+                retain_flagged(values, keep);
+            } else {
+                values.clear();
+            }
+        }
+        filter(&mut self.u, keep);
+        filter(&mut self.half_vorticity, keep);
+        filter(&mut self.grad_p, keep);
+        filter(&mut self.voidage, keep);
+        filter(&mut self.voidage_pow, keep);
     }
 
     /// K_i of particle `i` (kg/s) slipping at `slip` through the fluid.

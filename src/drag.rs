@@ -276,7 +276,8 @@ mod tests {
             v_t / 0.13734 - 1.0
         );
         assert!((v_t / lo - 1.0).abs() < 1e-9);
-        assert!((v_t / 0.13734 - 1.0).abs() < 1e-3);
+        // 0.1 % asked; 1e-4 holds (the script's figure has 5 digits: +-3.6e-5).
+        assert!((v_t / 0.13734 - 1.0).abs() < 1e-4);
         assert!((stokes / 0.16296 - 1.0).abs() < 1e-4);
         assert!(v.x == 0.0 && v.z == 0.0);
     }

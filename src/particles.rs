@@ -65,10 +65,7 @@ impl Particles {
 
     /// Keeps the particles for which `keep(i)` holds, in order.
     pub fn retain(&mut self, keep: &[bool]) {
-        fn filter<T: Copy>(values: &mut Vec<T>, keep: &[bool]) {
-            let mut k = keep.iter();
-            values.retain(|_| *k.next().unwrap());
-        }
+        let filter = retain_flagged;
         filter(&mut self.x, keep);
         filter(&mut self.v, keep);
         filter(&mut self.omega, keep);
@@ -91,6 +88,12 @@ impl Particles {
             })
             .sum()
     }
+}
+
+/// Keeps `values[i]` where `keep[i]`, in order (`keep` as long as `values`).
+pub fn retain_flagged<T>(values: &mut Vec<T>, keep: &[bool]) {
+    let mut k = keep.iter();
+    values.retain(|_| *k.next().unwrap());
 }
 
 /// `3 n` doubles over a slice of vectors (nalgebra's Vector3<f64> is three packed f64).

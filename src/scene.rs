@@ -11,7 +11,7 @@ use crate::contact::{self, hertz, Contact, PairLaw};
 use crate::coupling::{self, FluidAtParticles};
 use crate::integrate::kick;
 use crate::neighbours::NeighbourList;
-use crate::particles::{flat, vectors, Particles};
+use crate::particles::{flat, retain_flagged, vectors, Particles};
 use crate::report::ForceStats;
 use crate::settings::{Config, ParticleInit};
 use crate::walls::{WallContact, WallMesh};
@@ -400,9 +400,8 @@ impl Scene {
         let lost = keep.iter().filter(|k| !**k).count();
         if lost > 0 {
             self.particles.retain(&keep);
-            let mut k = keep.iter();
-            self.wall_springs.retain(|_| *k.next().unwrap());
-            self.fluid.clear();
+            retain_flagged(&mut self.wall_springs, &keep);
+            self.fluid.retain(&keep);
             self.neighbours.invalidate();
         }
         Ok(lost)

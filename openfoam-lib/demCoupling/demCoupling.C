@@ -147,7 +147,7 @@ void Foam::demCoupling::readSettings()
     fluidTorque_ =
         coupled_ && couplingDict.getOrDefault<Switch>("fluidTorque", true);
 
-    dem::Settings s;
+    dem::Settings s = dem::Settings();
     s.fluid_coupling = coupled_;
     s.drag_model = rustString(dragModel);
     s.formulation = rustString(formulation);
@@ -171,7 +171,7 @@ void Foam::demCoupling::readSettings()
         }
         const dictionary& md = e.dict();
 
-        dem::MaterialSettings m;
+        dem::MaterialSettings m = dem::MaterialSettings();
         m.name = rustString(e.keyword());
         m.density = md.get<scalar>("density");
         m.youngs_modulus = md.get<scalar>("youngsModulus");
@@ -184,7 +184,7 @@ void Foam::demCoupling::readSettings()
     {
         const dictionary& id = dict.subDict(name);
 
-        dem::InteractionSettings i;
+        dem::InteractionSettings i = dem::InteractionSettings();
         i.restitution = id.get<scalar>("restitution");
         i.friction = id.get<scalar>("friction");
         i.cohesion_energy_density = id.get<scalar>("cohesionEnergyDensity");
@@ -259,7 +259,7 @@ void Foam::demCoupling::readSettings()
             }
         }
 
-        dem::ParticleSettings p;
+        dem::ParticleSettings p = dem::ParticleSettings();
         p.position = array3(pd.get<vector>("position"));
         p.velocity = array3(pd.getOrDefault<vector>("velocity", Zero));
         p.angular_velocity =
@@ -451,6 +451,12 @@ void Foam::demCoupling::interpolateFluid()
 
     Ufluid_.setSize(n);
     voidageAtParticles_.setSize(n);
+    halfVorticity_.setSize(fluidTorque_ ? n : 0);
+    gradp_.setSize(pressureGradientForce_ ? n : 0);
+    if (n == 0)
+    {
+        return;
+    }
     {
         const interpolationCellPoint<vector> UInterp(U_);
         forAll(cells_, i)
@@ -464,7 +470,6 @@ void Foam::demCoupling::interpolateFluid()
     {
         const volVectorField halfVorticity(0.5*fvc::curl(U_));
         const interpolationCellPoint<vector> interp(halfVorticity);
-        halfVorticity_.setSize(n);
         forAll(cells_, i)
         {
             halfVorticity_[i] = interp.interpolate(pointAt(x, i), cells_[i]);
@@ -475,7 +480,6 @@ void Foam::demCoupling::interpolateFluid()
     {
         const volVectorField gradp(fvc::grad(p_));
         const interpolationCellPoint<vector> interp(gradp);
-        gradp_.setSize(n);
         forAll(cells_, i)
         {
             gradp_[i] = interp.interpolate(pointAt(x, i), cells_[i]);
@@ -762,7 +766,9 @@ void Foam::demCoupling::evolve()
         interpolateFluid();
     }
 
-    const vectorField none;
+    // Empty slices for what the scene does not use
+    const vectorField noVectors;
+    const scalarField noScalars;
     dem::StepReport r = dem::StepReport();
     try
     {
@@ -770,10 +776,10 @@ void Foam::demCoupling::evolve()
         r = scene_->evolve
         (
             mesh_.time().deltaTValue(),
-            doubles(coupled_ ? Ufluid_ : none),
-            doubles(fluidTorque_ ? halfVorticity_ : none),
-            doubles(pressureGradientForce_ ? gradp_ : none),
-            doubles(coupled_ ? voidageAtParticles_ : scalarField::null())
+            doubles(coupled_ ? Ufluid_ : noVectors),
+            doubles(fluidTorque_ ? halfVorticity_ : noVectors),
+            doubles(pressureGradientForce_ ? gradp_ : noVectors),
+            doubles(coupled_ ? voidageAtParticles_ : noScalars)
         );
     }
     catch (const rust::Error& e)

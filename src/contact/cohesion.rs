@@ -92,7 +92,7 @@ mod tests {
 
     #[test]
     fn cohesion_adds_chi_area_along_minus_normal_only() {
-        assert!(WithCohesion::ACTIVE && !NoCohesion::ACTIVE);
+        const { assert!(WithCohesion::ACTIVE && !NoCohesion::ACTIVE) };
         let chi = 3e4;
         let mut pair = interaction(0.5, 0.4);
         pair.cohesion_energy_density = chi;

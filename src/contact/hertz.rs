@@ -96,7 +96,7 @@ mod tests {
             (formula / 1.1679e-4 - 1.0).abs() < 5e-5,
             "formula {formula}"
         );
-        let numeric = collide(&law, ball, Some(ball), 1.0, formula / 2000.0).duration;
+        let numeric = collide(&law, ball, Some(ball), 1.0, formula / 2000.0, 0.0).duration;
         assert!(
             (numeric / 1.1672e-4 - 1.0).abs() < 5e-5,
             "numeric {numeric}"

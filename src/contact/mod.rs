@@ -138,6 +138,9 @@ pub(crate) mod tests {
         pub restitution: f64,
         /// Kinetic energy after / before.
         pub energy_ratio: f64,
+        /// Largest |E / E_in - 1| during the contact, E kinetic plus Hertz elastic energy
+        /// (meaningful without damping).
+        pub energy_drift: f64,
         /// From first touch to separation (interpolated within the last drift), s.
         pub duration: f64,
         /// Largest overlap, m.
@@ -180,51 +183,74 @@ pub(crate) mod tests {
     }
 
     /// Head-on collision along x of `i` with `j` (centre-of-mass frame) or with a fixed wall
-    /// (`j = None`), closing in at `v_in`, with the step `h`. Starts at first touch.
-    pub(crate) fn collide(law: &PairLaw, i: Body, j: Option<Body>, v_in: f64, h: f64) -> Impact {
+    /// (`j = None`), closing in at `v_in`, with the step `h`; the bodies start `phase` steps
+    /// (0 <= phase < 1) before first touch.
+    pub(crate) fn collide(
+        law: &PairLaw,
+        i: Body,
+        j: Option<Body>,
+        v_in: f64,
+        h: f64,
+        phase: f64,
+    ) -> Impact {
         let (radius, mass) = effective(i, j);
+        let k = hertz::stiffness(law.e_star, radius);
         let mj = j.map_or(f64::INFINITY, |j| j.mass);
         let reach = i.radius + j.map_or(0.0, |j| j.radius);
+        let gap = phase * v_in * h;
         // i on the right moving left; j (or the wall's plane at x = 0) on the left.
-        let (mut xi, mut vi) = (reach, -v_in * mass / i.mass);
+        let (mut xi, mut vi) = (reach + gap, -v_in * mass / i.mass);
         let (mut xj, mut vj) = (0.0, if j.is_some() { v_in * mass / mj } else { 0.0 });
         let energy =
             |vi: f64, vj: f64| 0.5 * i.mass * vi * vi + j.map_or(0.0, |j| 0.5 * j.mass * vj * vj);
         let energy_in = energy(vi, vj);
         let mut shear = Vec3::zeros();
-        let (mut force_x, mut t, mut max_overlap) = (0.0, 0.0, 0.0f64);
-        let mut overlap_before = 0.0;
+        let (mut force_x, mut t, mut before) = (0.0, 0.0, -gap);
+        let (mut touched, mut max_overlap, mut energy_drift) = (None, 0.0f64, 0.0f64);
         let duration = loop {
             vi += force_x / i.mass * 0.5 * h;
             vj -= force_x / mj * 0.5 * h;
             xi += vi * h;
             xj += vj * h;
-            let overlap = reach - (xi - xj);
-            if overlap <= 0.0 {
-                // Separated during this drift (positions are linear in it): no force from now on.
-                break t + h * overlap_before / (overlap_before - overlap);
-            }
             t += h;
             assert!(t < 1.0, "no separation");
-            max_overlap = max_overlap.max(overlap);
-            overlap_before = overlap;
-            let c = Contact {
-                normal: Vec3::x(),
-                overlap,
-                radius,
-                mass,
-                velocity: Vec3::new(vi - vj, 0.0, 0.0),
-                area: 0.0,
-            };
-            let (f, tangential) = force::<NoCohesion>(law, &c, &mut shear, h);
-            assert_eq!(tangential, Vec3::zeros());
-            force_x = f.x;
+            let overlap = reach - (xi - xj);
+            // Positions are linear over a drift: the touch and the separation are interpolated.
+            if touched.is_none() && overlap > 0.0 {
+                touched = Some(t - h * overlap / (overlap - before));
+            }
+            if let (Some(start), true) = (touched, overlap <= 0.0) {
+                // Separated during this drift: no force from now on.
+                break t - h + h * before / (before - overlap) - start;
+            }
+            force_x = 0.0;
+            if overlap > 0.0 {
+                max_overlap = max_overlap.max(overlap);
+                let c = Contact {
+                    normal: Vec3::x(),
+                    overlap,
+                    radius,
+                    mass,
+                    velocity: Vec3::new(vi - vj, 0.0, 0.0),
+                    area: 0.0,
+                };
+                let (f, tangential) = force::<NoCohesion>(law, &c, &mut shear, h);
+                assert_eq!(tangential, Vec3::zeros());
+                force_x = f.x;
+            }
             vi += force_x / i.mass * 0.5 * h;
             vj -= force_x / mj * 0.5 * h;
+            if overlap > 0.0 {
+                // Kinetic plus elastic energy, 2/5 k delta^5/2, at the synchronous point.
+                let total = energy(vi, vj) + 0.4 * k * overlap * overlap * overlap.sqrt();
+                energy_drift = energy_drift.max((total / energy_in - 1.0).abs());
+            }
+            before = overlap;
         };
         Impact {
             restitution: (vi - vj) / v_in,
             energy_ratio: energy(vi, vj) / energy_in,
+            energy_drift,
             duration,
             max_overlap,
         }
@@ -299,7 +325,7 @@ pub(crate) mod tests {
             for (name, law, i, j) in cases(e) {
                 for v_in in SPEEDS {
                     let h = contact_time(&law, i, j, v_in) / 200.0;
-                    let impact = collide(&law, i, j, v_in, h);
+                    let impact = collide(&law, i, j, v_in, h, 0.0);
                     let error = (impact.restitution - e).abs() / e;
                     println!(
                         "{name:28} {e:5.2} {v_in:6.2} {:12.8} {error:10.2e}",
@@ -324,9 +350,27 @@ pub(crate) mod tests {
         println!("worst relative restitution error {worst:.2e}");
     }
 
+    /// Least-squares slope of -log(y) against log(x).
+    fn fitted_order(x: &[f64], y: &[f64]) -> f64 {
+        let n = x.len() as f64;
+        let (lx, ly): (Vec<f64>, Vec<f64>) = (
+            x.iter().map(|v| v.log2()).collect(),
+            y.iter().map(|v| v.log2()).collect(),
+        );
+        let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+        let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+        let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+        -sxy / sxx
+    }
+
     #[test]
-    fn energy_error_falls_at_second_order() {
-        // e = 1, mu = 0: kinetic energy after separation (then constant) against before.
+    fn energy_error_falls_at_the_integrators_order() {
+        // e = 1, mu = 0, h = t_contact / N. Velocity Verlet is second order: the energy error
+        // during the contact falls as h^2. After separation the h^2 term of its shadow
+        // energy vanishes with the force, and what is left comes from the contact's ends,
+        // where the Hertz force is not smooth (V'' ~ delta^1/2): h^2.5, with a factor that
+        // depends on where the ends fall between steps. One collision's pairwise order
+        // therefore wanders (it is printed); the bound over the entry phase is asserted.
         let (law, i, j) = (
             PairLaw::new(&SOFT, &SOFT, &interaction(1.0, 0.0)),
             Body::new(&SOFT, 1e-3),
@@ -335,34 +379,67 @@ pub(crate) mod tests {
         let v_in = 1.0;
         let t_c = contact_time(&law, i, j, v_in);
         let steps = [10.0, 20.0, 40.0, 80.0, 160.0];
-        let errors: Vec<f64> = steps
-            .iter()
-            .map(|n| (collide(&law, i, j, v_in, t_c / n).energy_ratio - 1.0).abs())
-            .collect();
-        let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-        println!("    N   |KE_out/KE_in - 1|   order");
-        println!("{:5} {:18.3e}", steps[0], errors[0]);
-        for k in 1..steps.len() {
-            println!("{:5} {:18.3e} {:8.3}", steps[k], errors[k], orders[k - 1]);
+        let phases: Vec<f64> = (0..16).map(|k| k as f64 / 16.0).collect();
+        let (mut single, mut after, mut during) = (Vec::new(), Vec::new(), Vec::new());
+        for n in steps {
+            let impacts: Vec<Impact> = phases
+                .iter()
+                .map(|&phase| collide(&law, i, j, v_in, t_c / n, phase))
+                .collect();
+            single.push((impacts[0].energy_ratio - 1.0).abs());
+            after.push(
+                impacts
+                    .iter()
+                    .fold(0.0f64, |m, c| m.max((c.energy_ratio - 1.0).abs())),
+            );
+            during.push(impacts.iter().fold(0.0f64, |m, c| m.max(c.energy_drift)));
         }
-        // Least-squares slope of log(error) against log(N) over the whole table.
-        let xs: Vec<f64> = steps.iter().map(|n| n.log2()).collect();
-        let ys: Vec<f64> = errors.iter().map(|e| e.log2()).collect();
-        let (mx, my) = (xs.iter().sum::<f64>() / 5.0, ys.iter().sum::<f64>() / 5.0);
-        let slope = -xs
-            .iter()
-            .zip(&ys)
-            .map(|(x, y)| (x - mx) * (y - my))
-            .sum::<f64>()
-            / xs.iter().map(|x| (x - mx) * (x - mx)).sum::<f64>();
-        println!("least-squares order {slope:.3}");
-        // The contact begins and ends between steps (the Hertz force is not smooth at zero
-        // overlap), so the pairwise order wanders about 2; the finer pairs and the fit hold.
-        for &order in &orders[2..] {
-            assert!((1.7..=2.5).contains(&order), "orders {orders:?}");
+        let order = |e: &[f64], k: usize| (e[k - 1] / e[k]).log2();
+        println!("    N | after separation: one collision  order | worst of 16 phases  order | during contact  order");
+        for k in 0..steps.len() {
+            let o = |e: &[f64]| {
+                if k == 0 {
+                    String::new()
+                } else {
+                    format!("{:6.2}", order(e, k))
+                }
+            };
+            println!(
+                "{:5} | {:28.3e} {:>6} | {:18.3e} {:>6} | {:14.3e} {:>6}",
+                steps[k],
+                single[k],
+                o(&single),
+                after[k],
+                o(&after),
+                during[k],
+                o(&during)
+            );
         }
-        assert!((1.7..=2.5).contains(&slope), "least-squares order {slope}");
-        assert!(errors[4] < 1e-5, "errors {errors:?}");
+        let fits = [
+            fitted_order(&steps, &single),
+            fitted_order(&steps[1..], &after[1..]),
+            fitted_order(&steps[1..], &during[1..]),
+        ];
+        println!(
+            "least-squares orders: one collision {:.3}, worst phase (N >= 20) {:.3}, during contact (N >= 20) {:.3}",
+            fits[0], fits[1], fits[2]
+        );
+        for k in 2..steps.len() {
+            let (a, d) = (order(&after, k), order(&during, k));
+            assert!(
+                (2.3..=2.7).contains(&a),
+                "after separation, N = {}: {a}",
+                steps[k]
+            );
+            assert!(
+                (1.9..=2.1).contains(&d),
+                "during contact, N = {}: {d}",
+                steps[k]
+            );
+        }
+        assert!((1.7..=2.5).contains(&fits[0]), "one collision: {}", fits[0]);
+        assert!((2.3..=2.7).contains(&fits[1]) && (1.9..=2.1).contains(&fits[2]));
+        assert!(single[4] < 1e-5 && after[4] < 1e-5, "{single:?} {after:?}");
     }
 
     #[test]
@@ -373,7 +450,7 @@ pub(crate) mod tests {
         for (name, law, i, j) in cases(1.0) {
             for v_in in SPEEDS {
                 let t_c = contact_time(&law, i, j, v_in);
-                let impact = collide(&law, i, j, v_in, t_c / 400.0);
+                let impact = collide(&law, i, j, v_in, t_c / 400.0, 0.0);
                 let (radius, mass) = effective(i, j);
                 let k = hertz::stiffness(law.e_star, radius);
                 let overlap = (1.25 * mass * v_in * v_in / k).powf(0.4);
