@@ -65,18 +65,17 @@ impl Particles {
 
     /// Keeps the particles for which `keep(i)` holds, in order.
     pub fn retain(&mut self, keep: &[bool]) {
-        let filter = retain_flagged;
-        filter(&mut self.x, keep);
-        filter(&mut self.v, keep);
-        filter(&mut self.omega, keep);
-        filter(&mut self.force, keep);
-        filter(&mut self.torque, keep);
-        filter(&mut self.diameter, keep);
-        filter(&mut self.radius, keep);
-        filter(&mut self.mass, keep);
-        filter(&mut self.inertia, keep);
-        filter(&mut self.material, keep);
-        filter(&mut self.id, keep);
+        retain_flagged(&mut self.x, keep);
+        retain_flagged(&mut self.v, keep);
+        retain_flagged(&mut self.omega, keep);
+        retain_flagged(&mut self.force, keep);
+        retain_flagged(&mut self.torque, keep);
+        retain_flagged(&mut self.diameter, keep);
+        retain_flagged(&mut self.radius, keep);
+        retain_flagged(&mut self.mass, keep);
+        retain_flagged(&mut self.inertia, keep);
+        retain_flagged(&mut self.material, keep);
+        retain_flagged(&mut self.id, keep);
     }
 
     /// Translational plus rotational kinetic energy, J.
