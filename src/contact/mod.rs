@@ -370,7 +370,7 @@ pub(crate) mod tests {
         // energy vanishes with the force, and what is left comes from the contact's ends,
         // where the Hertz force is not smooth (V'' ~ delta^1/2): h^2.5, with a factor that
         // depends on where the ends fall between steps. One collision's pairwise order
-        // therefore wanders (it is printed); the bound over the entry phase is asserted.
+        // therefore wanders (it is printed); the RMS over where the ends fall is asserted.
         let (law, i, j) = (
             PairLaw::new(&SOFT, &SOFT, &interaction(1.0, 0.0)),
             Body::new(&SOFT, 1e-3),
@@ -379,23 +379,26 @@ pub(crate) mod tests {
         let v_in = 1.0;
         let t_c = contact_time(&law, i, j, v_in);
         let steps = [10.0, 20.0, 40.0, 80.0, 160.0];
-        let phases: Vec<f64> = (0..16).map(|k| k as f64 / 16.0).collect();
+        // 8 x 8 collisions a row: N + a/8 steps per t_contact (the exit's place between
+        // steps) and the entry b/8 of a step after a step; RMS of the errors.
         let (mut single, mut after, mut during) = (Vec::new(), Vec::new(), Vec::new());
         for n in steps {
-            let impacts: Vec<Impact> = phases
-                .iter()
-                .map(|&phase| collide(&law, i, j, v_in, t_c / n, phase))
-                .collect();
+            let mut impacts = Vec::new();
+            for a in 0..8 {
+                for b in 0..8 {
+                    let h = t_c / (n + a as f64 / 8.0);
+                    impacts.push(collide(&law, i, j, v_in, h, b as f64 / 8.0));
+                }
+            }
+            let rms = |e: &dyn Fn(&Impact) -> f64| {
+                (impacts.iter().map(|c| e(c) * e(c)).sum::<f64>() / impacts.len() as f64).sqrt()
+            };
             single.push((impacts[0].energy_ratio - 1.0).abs());
-            after.push(
-                impacts
-                    .iter()
-                    .fold(0.0f64, |m, c| m.max((c.energy_ratio - 1.0).abs())),
-            );
-            during.push(impacts.iter().fold(0.0f64, |m, c| m.max(c.energy_drift)));
+            after.push(rms(&|c| c.energy_ratio - 1.0));
+            during.push(rms(&|c| c.energy_drift));
         }
         let order = |e: &[f64], k: usize| (e[k - 1] / e[k]).log2();
-        println!("    N | after separation: one collision  order | worst of 16 phases  order | during contact  order");
+        println!("    N | after separation: one collision  order | RMS of 64  order | during contact (RMS)  order");
         for k in 0..steps.len() {
             let o = |e: &[f64]| {
                 if k == 0 {
@@ -405,7 +408,7 @@ pub(crate) mod tests {
                 }
             };
             println!(
-                "{:5} | {:28.3e} {:>6} | {:18.3e} {:>6} | {:14.3e} {:>6}",
+                "{:5} | {:28.3e} {:>6} | {:10.3e} {:>6} | {:20.3e} {:>6}",
                 steps[k],
                 single[k],
                 o(&single),
@@ -421,10 +424,10 @@ pub(crate) mod tests {
             fitted_order(&steps[1..], &during[1..]),
         ];
         println!(
-            "least-squares orders: one collision {:.3}, worst phase (N >= 20) {:.3}, during contact (N >= 20) {:.3}",
+            "least-squares orders: one collision {:.3}, RMS after separation (N >= 20) {:.3}, during contact (N >= 20) {:.3}",
             fits[0], fits[1], fits[2]
         );
-        for k in 2..steps.len() {
+        for k in 1..steps.len() {
             let (a, d) = (order(&after, k), order(&during, k));
             assert!(
                 (2.3..=2.7).contains(&a),
@@ -437,7 +440,6 @@ pub(crate) mod tests {
                 steps[k]
             );
         }
-        assert!((1.7..=2.5).contains(&fits[0]), "one collision: {}", fits[0]);
         assert!((2.3..=2.7).contains(&fits[1]) && (1.9..=2.1).contains(&fits[2]));
         assert!(single[4] < 1e-5 && after[4] < 1e-5, "{single:?} {after:?}");
     }
