@@ -156,6 +156,8 @@ fn guarded<T>(what: &str, body: impl FnOnce() -> Result<T, String>) -> Result<T,
     }
 }
 
+// cxx hands a Rust Vec over as &Vec.
+#[allow(clippy::ptr_arg)]
 fn new_scene(settings: &Settings, particles: &Vec<ParticleSettings>) -> Result<Box<Scene>, String> {
     guarded("new_scene", || {
         Scene::new(settings, particles).map(Box::new)
@@ -208,5 +210,29 @@ impl Scene {
                 exchange_momentum,
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_an_error_that_names_it() {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let result: Result<(), String> = guarded("evolve", || panic!("index out of bounds"));
+        std::panic::set_hook(previous);
+        assert_eq!(
+            result.unwrap_err(),
+            "internal error in dem::evolve: index out of bounds"
+        );
+    }
+
+    #[test]
+    fn an_error_passes_through() {
+        let result: Result<(), String> =
+            guarded("evolve", || Err("pairInteraction/restitution".into()));
+        assert_eq!(result.unwrap_err(), "pairInteraction/restitution");
     }
 }

@@ -149,8 +149,7 @@ pub fn cell_fields(
     exchange_coefficient.fill(0.0);
     exchange_momentum.fill(0.0);
     let have_fluid = fluid.u.len() == p.len();
-    for i in 0..p.len() {
-        let cell = cells[i];
+    for (i, &cell) in cells.iter().enumerate() {
         if cell < 0 || cell as usize >= n_cells {
             return Err(format!(
                 "exchange: particle {} is in cell {cell}, not in the mesh",

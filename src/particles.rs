@@ -1,6 +1,7 @@
 //! Structure-of-arrays particle store: one contiguous array per quantity, so the hot loops
 //! walk plain slices and the positions cross to OpenFOAM as `3 n` doubles without a copy.
 
+use crate::settings::ParticleInit;
 use crate::Vec3;
 use std::f64::consts::PI;
 
@@ -39,27 +40,20 @@ impl Particles {
         self.x.is_empty()
     }
 
-    pub fn push(
-        &mut self,
-        x: Vec3,
-        v: Vec3,
-        omega: Vec3,
-        diameter: f64,
-        density: f64,
-        material: u16,
-        id: u64,
-    ) {
+    /// Adds a particle of `density` (kg/m^3) with the global id `id`.
+    pub fn push(&mut self, p: &ParticleInit, density: f64, id: u64) {
+        let diameter = p.diameter;
         let mass = density * PI / 6.0 * diameter.powi(3);
-        self.x.push(x);
-        self.v.push(v);
-        self.omega.push(omega);
+        self.x.push(p.position);
+        self.v.push(p.velocity);
+        self.omega.push(p.angular_velocity);
         self.force.push(Vec3::zeros());
         self.torque.push(Vec3::zeros());
         self.diameter.push(diameter);
         self.radius.push(0.5 * diameter);
         self.mass.push(mass);
         self.inertia.push(0.1 * mass * diameter * diameter);
-        self.material.push(material);
+        self.material.push(p.material);
         self.id.push(id);
     }
 
@@ -104,7 +98,7 @@ pub fn flat(v: &[Vec3]) -> &[f64] {
 
 /// Vectors over `3 n` doubles; None when the length is not a multiple of 3.
 pub fn vectors(values: &[f64]) -> Option<&[Vec3]> {
-    if values.len() % 3 != 0 {
+    if !values.len().is_multiple_of(3) {
         return None;
     }
     // SAFETY: as in `flat`; alignment of Vec3 is that of f64.

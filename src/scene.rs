@@ -133,15 +133,7 @@ impl Scene {
     /// Adds one particle (between steps), with a new global id.
     pub fn insert(&mut self, p: &ParticleInit) {
         let density = self.config.materials[p.material as usize].density;
-        self.particles.push(
-            p.position,
-            p.velocity,
-            p.angular_velocity,
-            p.diameter,
-            density,
-            p.material,
-            self.next_id,
-        );
+        self.particles.push(p, density, self.next_id);
         self.next_id += 1;
         self.wall_springs.push(WallSprings::default());
         let d_max = self.particles.diameter.iter().cloned().fold(0.0, f64::max);
@@ -160,7 +152,7 @@ impl Scene {
     /// Sets the wall triangles (flat arrays, as they cross the bridge).
     pub fn set_wall_mesh(&mut self, points: &[f64], triangles: &[u32]) -> Result<(), String> {
         let points = vectors(points).ok_or("wall points: length is not a multiple of 3")?;
-        if triangles.len() % 3 != 0 {
+        if !triangles.len().is_multiple_of(3) {
             return Err("wall triangles: length is not a multiple of 3".into());
         }
         let triangles = triangles
