@@ -74,7 +74,7 @@ fn figure(text: &str, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("no line with '{key}'"));
     let rest = &line[line.find(key).unwrap() + key.len()..];
     let number: String = rest
-        .trim_start_matches(|c: char| c == ' ' || c == '=' || c == ':')
+        .trim_start_matches([' ', '=', ':'])
         .chars()
         .take_while(|c| c.is_ascii_digit() || "+-.eE".contains(*c))
         .collect();

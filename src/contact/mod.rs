@@ -427,18 +427,10 @@ pub(crate) mod tests {
             "least-squares orders: one collision {:.3}, RMS after separation (N >= 20) {:.3}, during contact (N >= 20) {:.3}",
             fits[0], fits[1], fits[2]
         );
-        for k in 1..steps.len() {
+        for (k, n) in steps.iter().enumerate().skip(1) {
             let (a, d) = (order(&after, k), order(&during, k));
-            assert!(
-                (2.3..=2.7).contains(&a),
-                "after separation, N = {}: {a}",
-                steps[k]
-            );
-            assert!(
-                (1.9..=2.1).contains(&d),
-                "during contact, N = {}: {d}",
-                steps[k]
-            );
+            assert!((2.3..=2.7).contains(&a), "after separation, N = {n}: {a}");
+            assert!((1.9..=2.1).contains(&d), "during contact, N = {n}: {d}");
         }
         assert!((2.3..=2.7).contains(&fits[1]) && (1.9..=2.1).contains(&fits[2]));
         assert!(single[4] < 1e-5 && after[4] < 1e-5, "{single:?} {after:?}");
