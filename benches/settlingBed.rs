@@ -398,7 +398,13 @@ fn main() {
         }
         None => bed.particles(seed),
     };
-    let contact_time = bed.build(1.0, &initial).substep();
+    // The probe holds only the smallest particle (substep() takes the smallest of each
+    // material and the walls' law), so that it costs nothing at N = 1e5.
+    let smallest = initial
+        .iter()
+        .min_by(|a, b| a.diameter.total_cmp(&b.diameter))
+        .expect("at least one particle");
+    let contact_time = bed.build(1.0, std::slice::from_ref(smallest)).substep();
     let resolution = contact_time / (STEP * (1.0 + 1e-9));
     let built = Instant::now();
     let mut scene = bed.build(resolution, &initial);

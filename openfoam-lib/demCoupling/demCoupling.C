@@ -25,6 +25,7 @@ License
 #include "wallPolyPatch.H"
 #include "zeroGradientFvPatchFields.H"
 #include "DynamicList.H"
+#include "HashSet.H"
 
 #include <fenv.h>
 #include <cstdint>
@@ -157,6 +158,15 @@ void Foam::demCoupling::readSettings()
 
     s.collision_resolution_steps =
         dict.get<scalar>("collisionResolutionSteps");
+
+    couplingInterval_ = dict.getOrDefault<label>("couplingInterval", 1);
+    if (couplingInterval_ < 1)
+    {
+        FatalIOErrorInFunction(dict)
+            << "couplingInterval = " << couplingInterval_
+            << ": must be a whole number >= 1 (fluid steps per DEM call)"
+            << exit(FatalIOError);
+    }
     s.min_impact_velocity = dict.getOrDefault<scalar>("minImpactVelocity", 0.1);
     s.neighbour_skin = dict.getOrDefault<scalar>("neighbourSkin", 0.5);
 
@@ -268,6 +278,33 @@ void Foam::demCoupling::readSettings()
         p.material = rustString(pd.get<word>("material"));
         particles.push_back(p);
     }
+
+    // output { track (0 3 7); }: ids are the indices of the particles list
+    trackIds_.clear();
+    if (dict.found("output"))
+    {
+        const dictionary& outputDict = dict.subDict("output");
+        trackIds_ = outputDict.getOrDefault<labelList>("track", labelList());
+        labelHashSet seen;
+        for (const label id : trackIds_)
+        {
+            if (id < 0 || id >= particleDicts.size())
+            {
+                FatalIOErrorInFunction(dict)
+                    << "output/track: id " << id << " is not a particle: the"
+                    << " ids are the indices 0 to " << particleDicts.size() - 1
+                    << " of the particles list" << exit(FatalIOError);
+            }
+            if (!seen.insert(id))
+            {
+                FatalIOErrorInFunction(dict)
+                    << "output/track: id " << id << " is given twice"
+                    << exit(FatalIOError);
+            }
+        }
+    }
+    trackSlots_.setSize(trackIds_.size());
+    trackSlots_ = -1;
 
     try
     {
@@ -521,6 +558,73 @@ void Foam::demCoupling::exchange()
 }
 
 
+void Foam::demCoupling::writeTrack(const scalar t)
+{
+    if (!trackFile_.valid())
+    {
+        return;
+    }
+
+    const rust::Slice<const double> x = scene_->positions();
+    const rust::Slice<const double> v = scene_->velocities();
+    const rust::Slice<const double> w = scene_->angular_velocities();
+    const rust::Slice<const std::uint64_t> ids = scene_->ids();
+    const label n = ids.size();
+
+    // Where each tracked particle was last found; search again only when
+    // the scene has removed or reordered particles since
+    bool stale = false;
+    forAll(trackIds_, k)
+    {
+        const label slot = trackSlots_[k];
+        if
+        (
+            slot < 0 || slot >= n
+         || ids[slot] != std::uint64_t(trackIds_[k])
+        )
+        {
+            stale = true;
+        }
+    }
+    if (stale)
+    {
+        std::unordered_map<std::uint64_t, label> slotOfId;
+        forAll(trackIds_, k)
+        {
+            slotOfId[std::uint64_t(trackIds_[k])] = -1;
+        }
+        for (label i = 0; i < n; ++i)
+        {
+            const auto iter = slotOfId.find(ids[i]);
+            if (iter != slotOfId.end())
+            {
+                iter->second = i;
+            }
+        }
+        forAll(trackIds_, k)
+        {
+            trackSlots_[k] = slotOfId[std::uint64_t(trackIds_[k])];
+        }
+    }
+
+    OFstream& os = trackFile_();
+    forAll(trackIds_, k)
+    {
+        const label i = trackSlots_[k];
+        if (i < 0)
+        {
+            continue;   // left the mesh
+        }
+        os  << t << ' ' << trackIds_[k]
+            << ' ' << x[3*i] << ' ' << x[3*i + 1] << ' ' << x[3*i + 2]
+            << ' ' << v[3*i] << ' ' << v[3*i + 1] << ' ' << v[3*i + 2]
+            << ' ' << w[3*i] << ' ' << w[3*i + 1] << ' ' << w[3*i + 2]
+            << nl;
+    }
+    os.flush();
+}
+
+
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::demCoupling::demCoupling
@@ -592,7 +696,9 @@ Foam::demCoupling::demCoupling
         dimensionedVector(dimAcceleration, Zero),
         zeroGradientFvPatchVectorField::typeName
     ),
-    nLost_(0)
+    nLost_(0),
+    couplingInterval_(1),
+    demTime_(U.mesh().time().value())
 {
     // Keep the previous step's voidage for ddt(eps)
     voidage_.oldTime();
@@ -729,6 +835,25 @@ Foam::demCoupling::demCoupling
         datFile_()
             << "# Time particles substeps kineticEnergy maxOverlapByD"
             << " contacts wallContacts" << endl;
+
+        if (trackIds_.size())
+        {
+            trackFile_.reset(new OFstream(dir/"track.dat"));
+            trackFile_().precision(12);
+            trackFile_()
+                << "# Time id x y z Ux Uy Uz omegax omegay omegaz" << endl;
+            Info<< "DEM: tracking " << trackIds_.size() << " particle(s) in "
+                << (dir/"track.dat").relative(runTime.globalPath()).c_str() << endl;
+            writeTrack(demTime_);
+        }
+    }
+
+    if (couplingInterval_ > 1)
+    {
+        Info<< "DEM: couplingInterval " << couplingInterval_
+            << ": the DEM is evolved once every " << couplingInterval_
+            << " fluid steps, by " << couplingInterval_ << " deltaT;"
+            << " the exchange fields are held in between" << endl;
     }
 }
 
@@ -761,6 +886,33 @@ void Foam::demCoupling::evolve()
             << " (the walls are handed to the DEM once)" << exit(FatalError);
     }
 
+    // couplingInterval N > 1: at the first fluid step of an interval the
+    // particles are advanced over all N steps (to the end time at most);
+    // at the other N - 1 steps they are already there and the exchange
+    // fields are held. The target time is set from the step's start, so a
+    // changed deltaT is caught up at the next DEM call.
+    const Time& runTime = mesh_.time();
+    const scalar deltaT = runTime.deltaTValue();
+    scalar Dt = deltaT;
+    scalar tEnd = runTime.value();
+    if (couplingInterval_ > 1)
+    {
+        if (demTime_ > runTime.value() - 0.5*deltaT)
+        {
+            Info<< "DEM: not evolved (couplingInterval " << couplingInterval_
+                << "): particles at t = " << demTime_
+                << ", exchange fields held" << endl;
+            return;
+        }
+        tEnd = min
+        (
+            runTime.value() + (couplingInterval_ - 1)*deltaT,
+            runTime.endTime().value()
+        );
+        tEnd = max(tEnd, runTime.value());
+        Dt = tEnd - demTime_;
+    }
+
     if (coupled_)
     {
         interpolateFluid();
@@ -775,7 +927,7 @@ void Foam::demCoupling::evolve()
         fpeGuard guard;
         r = scene_->evolve
         (
-            mesh_.time().deltaTValue(),
+            Dt,
             doubles(coupled_ ? Ufluid_ : noVectors),
             doubles(fluidTorque_ ? halfVorticity_ : noVectors),
             doubles(pressureGradientForce_ ? gradp_ : noVectors),
@@ -798,11 +950,19 @@ void Foam::demCoupling::evolve()
         exchange();
     }
 
-    const scalar t = mesh_.time().value();
+    demTime_ = tEnd;
+    const scalar t = tEnd;
     Info<< "DEM: particles " << label(r.particles)
         << " substeps " << label(r.substeps)
         << " KE " << r.kinetic_energy
-        << " maxOverlap/d " << r.max_overlap_by_diameter << endl;
+        << " maxOverlap/d " << r.max_overlap_by_diameter;
+    if (couplingInterval_ > 1)
+    {
+        Info<< " (evolved by " << Dt << " s to t = " << t << ")";
+    }
+    Info<< endl;
+
+    writeTrack(t);
 
     if (datFile_.valid())
     {

@@ -47,6 +47,7 @@ Description
         minVoidage            0.3;    // optional, default 0.3
     }
     collisionResolutionSteps 30;
+    couplingInterval         1;       // optional, default 1 (fluid steps per DEM call)
     minImpactVelocity        0.1;     // optional, default 0.1 m/s
     neighbourSkin            0.5;     // optional, default 0.5
     materials      { glass { density 2500; youngsModulus 5e6; poissonRatio 0.45; } }
@@ -57,7 +58,16 @@ Description
     (
         { position (0.005 0.045 0.005); diameter 1e-4; material glass; }
     );
+    output
+    {
+        track (0);      // optional: ids (indices of particles) for track.dat
+    }
     \endverbatim
+
+    couplingInterval N: the DEM is evolved once every N fluid steps, by N dt,
+    at the first fluid step of each interval (the particles lead the fluid,
+    as in CFDEMcoupling); the voidage and exchange fields are held over the
+    N fluid steps, so d(eps)/dt acts in the first of them.
 
 SourceFiles
     demCoupling.C
@@ -151,8 +161,22 @@ private:
         //- Particles removed because they left the mesh, since start
         label nLost_;
 
+        //- The DEM is evolved once every couplingInterval_ fluid steps
+        label couplingInterval_;
+
+        //- The time the particles have been advanced to
+        scalar demTime_;
+
         //- postProcessing/dem/<startTime>/dem.dat
         autoPtr<OFstream> datFile_;
+
+        //- Ids (global, the indices of the initial particles list) written
+        //  to track.dat, and where each was last found in the scene
+        labelList trackIds_;
+        labelList trackSlots_;
+
+        //- postProcessing/dem/<startTime>/track.dat (with output/track)
+        autoPtr<OFstream> trackFile_;
 
         //- Lagrangian output, refilled from the scene at each write
         mutable autoPtr<passiveParticleCloud> cloud_;
@@ -184,6 +208,9 @@ private:
 
         //- Per-cell voidage and exchange fields from the scene
         void exchange();
+
+        //- One track.dat row per tracked particle still in the scene
+        void writeTrack(const scalar t);
 
         //- No copy construct
         demCoupling(const demCoupling&) = delete;
@@ -223,9 +250,17 @@ public:
             return formulation_;
         }
 
-        //- Advance the particles over the current fluid time step, then
-        //  update voidage, Ksp and KUp; call after ++runTime
+        //- Advance the particles over the current fluid time step (with
+        //  couplingInterval N > 1: over the next N steps, at the first of
+        //  them, and nothing at the others), then update voidage, Ksp and
+        //  KUp; call after ++runTime
         void evolve();
+
+        //- Fluid steps per DEM call
+        label couplingInterval() const
+        {
+            return couplingInterval_;
+        }
 
         //- Fluid volume fraction eps [-]
         const volScalarField& voidage() const

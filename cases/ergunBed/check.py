@@ -1,0 +1,328 @@
+#!/usr/bin/python3
+"""Checks cases/ergunBed against Ergun's equation and the fluidised bed's weight
+(CFDEMcoupling ErgunTestMPI, references.md section 5).
+
+1. The bed at the end of settling (the lagrangian output at settleTime): N spheres, solid
+   volume Vs = sum(pi d^3/6); the solid fraction profile phi(z) over the cross-section A
+   (the inlet patch's area, from constant/polyMesh: the wall is a polygon); the bed height
+   L = the height where phi falls to half its bulk value, and the mean voidage
+   eps = 1 - Vs / (A L). (The bulk voidage, 1 - mean phi between 2 d above the floor and
+   2 d below the surface, is printed too.)
+2. Per inlet step: dp = (p_inlet - p_outlet) rho_f from the patch area averages
+   (postProcessing/pressureDrop, outletPressure), averaged over the second half of the
+   step (the tutorial's probes, cell values near the bottom and top, are printed too);
+   - below U_mf: against Ergun, dp = L [150 mu U (1-eps)^2 / (eps^3 d^2)
+     + 1.75 rho_f U^2 (1-eps) / (eps^3 d)] with the measured eps and L (and, for
+     comparison only, the tutorial script's eps = 0.451335, L = 0.0156 m);
+   - above U_mf: against the bed weight per area, N V_p (rho_p - rho_f) g / A;
+   U_mf: where Ergun (measured eps, L) reaches the bed weight; steps within 10 % of U_mf
+   are reported but not judged (the bed is neither fixed nor fluidised there).
+3. ergunBed.png: dp against U with the Ergun line, the plateau and U_mf; dp(t).
+
+    check.py [--case DIR] [--tol 0.10]
+
+Exit status 0: every judged step within the tolerance; 1: one is not; 2: missing data.
+"""
+import argparse
+import math
+import os
+import re
+import sys
+
+import numpy as np
+
+NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+TUTORIAL_EPS = 0.451335
+TUTORIAL_L = 0.0156
+
+
+def fail(message):
+    print("check.py: " + message, file=sys.stderr)
+    sys.exit(2)
+
+
+def body(path):
+    """An OpenFOAM file without comments and FoamFile header."""
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError as e:
+        fail(str(e))
+    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+    text = re.sub(r"//[^\n]*", " ", text)
+    return re.sub(r"FoamFile\s*\{[^}]*\}", " ", text, count=1)
+
+
+def scalar_entry(path, keyword):
+    m = re.search(r"\b%s\s+(?:\[[^\]]*\]\s*)?(%s)\s*;" % (keyword, NUMBER), body(path))
+    if not m:
+        fail("no %s in %s" % (keyword, path))
+    return float(m.group(1))
+
+
+def foam_list(path):
+    """The list of an ASCII OpenFOAM list file (`N ( ... )`), as the text inside."""
+    text = body(path).strip()
+    m = re.match(r"(\d+)\s*\(", text)
+    if not m:
+        fail("%s: not an ASCII list" % path)
+    return int(m.group(1)), text[m.end():text.rfind(")")]
+
+
+def inlet_area(case):
+    mesh = os.path.join(case, "constant", "polyMesh")
+    n, text = foam_list(os.path.join(mesh, "points"))
+    points = np.array(re.findall(r"\(\s*(%s)\s+(%s)\s+(%s)\s*\)" % ((NUMBER,) * 3), text),
+                      dtype=float)
+    _, text = foam_list(os.path.join(mesh, "faces"))
+    faces = [[int(i) for i in f.split()] for f in re.findall(r"\d+\s*\(([\d\s]+)\)", text)]
+    m = re.search(r"\binlet\s*\{[^}]*?nFaces\s+(\d+);[^}]*?startFace\s+(\d+);",
+                  body(os.path.join(mesh, "boundary")))
+    if not m:
+        fail("no inlet patch in constant/polyMesh/boundary")
+    count, start = int(m.group(1)), int(m.group(2))
+    area = 0.0
+    for f in faces[start:start + count]:
+        p = points[f]
+        area += 0.5 * np.linalg.norm(np.cross(p - p[0], np.roll(p, -1, axis=0) - p[0]).sum(0))
+    return area
+
+
+def lagrangian(case, time):
+    folder = os.path.join(case, time, "lagrangian", "dem")
+    _, text = foam_list(os.path.join(folder, "positions"))
+    x = np.array(re.findall(r"\(\s*(%s)\s+(%s)\s+(%s)\s*\)" % ((NUMBER,) * 3), text),
+                 dtype=float)
+    text = body(os.path.join(folder, "d")).strip()
+    m = re.match(r"(\d+)\s*([({])", text)
+    values = [float(v) for v in re.findall(NUMBER, text[m.end():])]
+    d = np.full(int(m.group(1)), values[0]) if m.group(2) == "{" else np.array(values)
+    if len(d) != len(x):
+        fail("%s: %d positions, %d diameters" % (folder, len(x), len(d)))
+    return x, d
+
+
+def solid_profile(z, r, area, dz):
+    """Solid fraction in slabs of height dz from z = 0: exact sphere slices."""
+    top = (z + r).max()
+    edges = np.arange(0.0, top + dz, dz)
+
+    def below(h):  # volume of each sphere below the heights h (one row a sphere)
+        s = np.clip(h[None, :] - (z - r)[:, None], 0.0, (2 * r)[:, None])
+        return math.pi * s * s * (3 * r[:, None] - s) / 3.0
+
+    cumulative = below(edges).sum(0)
+    return edges, np.diff(cumulative) / (area * dz)
+
+
+def bed(z, r, area, d):
+    """Height (phi = half its bulk value) and bulk solid fraction, by a few iterations."""
+    dz = 0.02 * d
+    edges, phi = solid_profile(z, r, area, dz)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    top = z.max()
+    for _ in range(5):
+        inner = (mid > 2 * d) & (mid < top - 2 * d)
+        bulk = phi[inner].mean()
+        above = np.nonzero(phi >= 0.5 * bulk)[0]
+        top = mid[above[-1]]
+    return top, bulk, mid, phi
+
+
+def steps_of(case):
+    """settleTime and the (U, start, end) of each inlet step, from system/caseParameters."""
+    text = body(os.path.join(case, "system", "caseParameters"))
+    settle = float(re.search(r"settleTime\s+(%s)\s*;" % NUMBER, text).group(1))
+    table = re.search(r"inletSteps\s*\((.*?)\)\s*;", text, flags=re.S).group(1)
+    steps = [tuple(float(v) for v in row) for row in re.findall(
+        r"\(\s*(%s)\s+(%s)\s+(%s)\s*\)" % ((NUMBER,) * 3), table)]
+    return settle, steps
+
+
+def time_series(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            rows.append([float(v) for v in line.split()])
+    return np.array(rows)
+
+
+def series(case, name, filename):
+    folder = os.path.join(case, "postProcessing", name, "0")
+    path = os.path.join(folder, filename)
+    if not os.path.exists(path):
+        fail("no %s" % path)
+    return time_series(path)
+
+
+def ergun(U, eps, L, d, mu, rho):
+    return L * (150 * mu * U * (1 - eps) ** 2 / (eps ** 3 * d * d)
+                + 1.75 * rho * U * U * (1 - eps) / (eps ** 3 * d))
+
+
+def u_at(dp, eps, L, d, mu, rho):
+    """The superficial velocity at which Ergun gives dp (the positive root)."""
+    a = L * 1.75 * rho * (1 - eps) / (eps ** 3 * d)
+    b = L * 150 * mu * (1 - eps) ** 2 / (eps ** 3 * d * d)
+    return (-b + math.sqrt(b * b + 4 * a * dp)) / (2 * a)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--case", default=os.path.dirname(os.path.abspath(__file__)))
+    parser.add_argument("--tol", type=float, default=0.10)
+    args = parser.parse_args()
+    case, tol = args.case, args.tol
+
+    rho = scalar_entry(os.path.join(case, "constant", "transportProperties"), "rho")
+    nu = scalar_entry(os.path.join(case, "constant", "transportProperties"), "nu")
+    rho_p = scalar_entry(os.path.join(case, "constant", "demProperties"), "density")
+    g = float(np.linalg.norm([float(v) for v in re.search(
+        r"value\s*\(\s*(%s)\s+(%s)\s+(%s)\s*\)" % ((NUMBER,) * 3),
+        body(os.path.join(case, "constant", "g"))).groups()]))
+    mu = rho * nu
+    settle, steps = steps_of(case)
+    area = inlet_area(case)
+
+    # The bed at the end of settling
+    times = [t for t in os.listdir(case) if re.fullmatch(NUMBER, t)
+             and os.path.isdir(os.path.join(case, t, "lagrangian", "dem"))]
+    at = min(times, key=lambda t: abs(float(t) - settle), default=None)
+    if at is None or abs(float(at) - settle) > 1e-9:
+        fail("no lagrangian output at settleTime %g" % settle)
+    x, dia = lagrangian(case, at)
+    if np.ptp(dia) > 0:
+        fail("mono-disperse beds only (d from %g to %g)" % (dia.min(), dia.max()))
+    d = dia[0]
+    n = len(x)
+    vs = (math.pi / 6 * dia ** 3).sum()
+    L, bulk, mid, phi = bed(x[:, 2], 0.5 * dia, area, d)
+    eps = 1 - vs / (area * L)
+    weight = vs * (rho_p - rho) * g / area
+    umf = u_at(weight, eps, L, d, mu, rho)
+    umf_viscous = d * d * (rho_p - rho) * g / (150 * mu) * eps ** 3 / (1 - eps)
+    dat = os.path.join(case, "postProcessing", "dem", "0", "dem.dat")
+    ke = time_series(dat) if os.path.exists(dat) else None
+
+    print("ergunBed: cross-section A = %.6e m^2 (inlet patch; pi R^2 of the circle through "
+          "its corners would be larger)" % area)
+    print("ergunBed: bed at t = %s s: N = %d particles, d = %g m, solid volume %.6e m^3"
+          % (at, n, d, vs))
+    print("ergunBed: bed height L = %.5f m, mean voidage eps = %.4f (1 - Vs/(A L)); bulk "
+          "voidage %.4f (2 d from the floor and the surface)" % (L, eps, 1 - bulk))
+    if ke is not None:
+        row = ke[np.argmin(abs(ke[:, 0] - settle))]
+        print("ergunBed: kinetic energy at the end of settling %.3e J (%.3e J a particle)"
+              % (row[3], row[3] / max(row[1], 1)))
+    print("ergunBed: tutorial script for comparison: eps = %g, L = %g m" % (TUTORIAL_EPS, TUTORIAL_L))
+    print("ergunBed: bed weight per area N V_p (rho_p - rho_f) g / A = %.2f Pa" % weight)
+    umf_tutorial = d * d * (rho_p - rho) * g / (150 * mu) * TUTORIAL_EPS ** 3 / (1 - TUTORIAL_EPS)
+    print("ergunBed: U_mf = %.5f m/s (Ergun = bed weight; viscous formula %.5f m/s; tutorial "
+          "script %.5f m/s)" % (umf, umf_viscous, umf_tutorial))
+
+    # Pressure drop per step
+    pin = series(case, "pressureDrop", "surfaceFieldValue.dat")
+    pout = series(case, "outletPressure", "surfaceFieldValue.dat")
+    probes = series(case, "probes", "p")
+    if len(pin) != len(pout) or len(pin) == 0:
+        fail("pressureDrop and outletPressure have %d and %d rows" % (len(pin), len(pout)))
+    t = pin[:, 0]
+    dp = (pin[:, 1] - pout[:, 1]) * rho
+    dp_probes = (probes[:, 1] - probes[:, -1]) * rho
+
+    print()
+    print("%-9s %10s %10s %10s %9s %10s   %s" % ("U m/s", "dp Pa", "probes Pa", "ref Pa",
+                                                "error %", "tutorial", "judged against"))
+    worst = {"Ergun": 0.0, "bed weight": 0.0}
+    status = 0
+    rows = []
+    for u, t0, t1 in steps:
+        window = (t > 0.5 * (t0 + t1)) & (t <= t1 + 1e-12)
+        if not window.any():
+            fail("no pressure data between %g and %g s" % (0.5 * (t0 + t1), t1))
+        measured = dp[window].mean()
+        pr = dp_probes[(probes[:, 0] > 0.5 * (t0 + t1)) & (probes[:, 0] <= t1 + 1e-12)].mean()
+        tut = ergun(u, TUTORIAL_EPS, TUTORIAL_L, d, mu, rho)
+        if abs(u - umf) <= 0.1 * umf:
+            kind, ref = "none (within 10 % of U_mf)", min(ergun(u, eps, L, d, mu, rho), weight)
+        elif u < umf:
+            kind, ref = "Ergun", ergun(u, eps, L, d, mu, rho)
+        else:
+            kind, ref = "bed weight", weight
+        error = (measured - ref) / ref
+        verdict = ""
+        if kind in worst:
+            ok = abs(error) <= tol
+            verdict = "PASS" if ok else "FAIL"
+            status |= 0 if ok else 1
+            worst[kind] = max(worst[kind], abs(error))
+        rows.append((u, measured, pr, ref, kind))
+        print("%-9g %10.2f %10.2f %10.2f %+8.2f %% %10.2f   %s %s"
+              % (u, measured, pr, ref, 100 * error, tut, kind, verdict))
+    print()
+    for kind, where in (("Ergun", "below U_mf"), ("bed weight", "above U_mf")):
+        judged = [r for r in rows if r[4] == kind]
+        if judged:
+            print("ergunBed: %d step(s) %s: largest error %.2f %% from %s (tolerance %g %%)"
+                  % (len(judged), where, 100 * worst[kind], kind, 100 * tol))
+        else:
+            print("ergunBed: no step %s" % where)
+            status = 1
+    print("ergunBed check: %s" % ("PASS" if status == 0 else "FAIL"))
+
+    plot(case, rows, t, dp, (eps, L, d, mu, rho), weight, umf, steps, mid, phi, bulk, L)
+    return status
+
+
+def plot(case, rows, t, dp, ergun_args, weight, umf, steps, mid, phi, bulk, L):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("check.py: no matplotlib: ergunBed.png not written")
+        return
+    eps, _, d, mu, rho = ergun_args
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.6),
+                                  gridspec_kw={"width_ratios": [1.3, 1.3, 0.7]})
+    umax = max(r[0] for r in rows) * 1.1
+    U = np.linspace(0, umax, 200)
+    a.plot(U, ergun(U, *ergun_args), "k-", label="Ergun, eps = %.4f, L = %.2f mm" % (eps, 1e3 * L))
+    a.plot(U, ergun(U, TUTORIAL_EPS, TUTORIAL_L, d, mu, rho), "k:",
+           label="Ergun, tutorial eps = %g, L = %g mm" % (TUTORIAL_EPS, 1e3 * TUTORIAL_L))
+    a.axhline(weight, color="tab:red", ls="--", label="bed weight / A = %.1f Pa" % weight)
+    a.axvline(umf, color="tab:gray", ls="-.", label="U_mf = %.4f m/s" % umf)
+    a.plot([r[0] for r in rows], [r[1] for r in rows], "o", color="tab:blue",
+           label="demPimpleFoam (patch averages)")
+    a.plot([r[0] for r in rows], [r[2] for r in rows], "s", mfc="none", color="tab:blue",
+           label="demPimpleFoam (tutorial's probes)")
+    a.set_xlim(0, umax)
+    a.set_ylim(0, 1.35 * weight)
+    a.set_xlabel("superficial velocity U (m/s)")
+    a.set_ylabel("pressure drop (Pa)")
+    a.set_title("ergunBed: pressure drop across the bed")
+    a.legend(fontsize=8, loc="lower right")
+    b.plot(t, dp, "-", color="tab:blue", lw=1)
+    for u, t0, t1 in steps:
+        b.axvspan(0.5 * (t0 + t1), t1, color="tab:green", alpha=0.15)
+    b.axhline(weight, color="tab:red", ls="--")
+    b.set_ylim(0, 1.35 * weight)
+    b.set_xlabel("t (s)")
+    b.set_ylabel("(p_inlet - p_outlet) rho_f (Pa)")
+    b.set_title("dp(t); shaded: averaging windows")
+    c.plot(phi, 1e3 * mid, "-", color="tab:brown")
+    c.axvline(bulk, color="k", ls=":", lw=1)
+    c.axhline(1e3 * L, color="k", ls="--", lw=1)
+    c.set_xlabel("solid fraction")
+    c.set_ylabel("z (mm)")
+    c.set_title("bed after settling")
+    c.set_ylim(0, 1e3 * L * 1.4)
+    fig.tight_layout()
+    fig.savefig(os.path.join(case, "ergunBed.png"), dpi=110)
+    print("check.py: wrote ergunBed.png")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
