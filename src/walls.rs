@@ -567,6 +567,19 @@ impl WallMesh {
                 .feature_of(candidate_triangle(c.feature), candidate_region(c.feature))
                 .key();
         }
+        // Within a flat patch every face, edge and vertex is the patch's face: candidates a
+        // rounding error apart near a shared vertex are one touch. Keep the deepest.
+        let mut i = 0;
+        while i < out.len() {
+            if let Some(j) = (i + 1..out.len()).find(|&j| out[j].feature == out[i].feature) {
+                if out[j].overlap > out[i].overlap {
+                    out.swap(i, j);
+                }
+                out.swap_remove(j);
+            } else {
+                i += 1;
+            }
+        }
     }
 
     /// The point indices of a triangle's edge or vertex (unused slot: u32::MAX).
@@ -1242,6 +1255,28 @@ mod tests {
                 mesh.contacts(centre, r, &mut binned);
                 mesh.contacts_brute_force(centre, r, &mut brute);
                 prop_assert_eq!(sorted_by_feature(binned.clone()), sorted_by_feature(brute.clone()));
+            }
+        }
+    }
+
+    #[test]
+    fn near_a_shared_vertex_of_a_flat_patch_one_contact() {
+        // A fan of 6 triangles around the point (0, 0, 0) in the plane z = 0; centres a few
+        // nanometres from the vertex (the case that gave two contacts).
+        let mut points = vec![Vec3::zeros()];
+        for k in 0..6 {
+            let a = k as f64 * std::f64::consts::PI / 3.0;
+            points.push(Vec3::new(0.1 * a.cos(), 0.1 * a.sin(), 0.0));
+        }
+        let triangles = (0..6u32).map(|k| [0, 1 + k, 1 + (k + 1) % 6]).collect();
+        let mesh = WallMesh::new(points, triangles, 0.012).unwrap();
+        let mut out = Vec::new();
+        for i in -50..=50 {
+            for j in -50..=50 {
+                let centre = Vec3::new(i as f64 * 1e-10, j as f64 * 1e-10, 0.0029);
+                mesh.contacts(centre, 0.003, &mut out);
+                assert_eq!(out.len(), 1, "at {centre:?}: {out:?}");
+                assert!((out[0].overlap - 1e-4).abs() < 1e-12);
             }
         }
     }

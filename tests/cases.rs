@@ -120,7 +120,7 @@ fn settling_sphere_reaches_schiller_naumann_terminal_velocity() {
 fn bad_dem_properties_stop_with_the_keyword() {
     let (ok, text) = run_case("settlingSphere", "checkErrors", &[]);
     assert!(ok, "a broken demProperties did not stop as it should");
-    assert_eq!(text.matches("PASS ").count(), 6, "six checks expected");
+    assert_eq!(text.matches("PASS ").count(), 8, "eight checks expected");
 }
 
 #[test]
@@ -143,5 +143,50 @@ fn cylinder_array_matches_sangani_acrivos() {
     assert!(
         text.contains("identical to pimpleFoam's"),
         "demPimpleFoam differs from pimpleFoam"
+    );
+}
+
+#[test]
+fn bouncing_ball_rebounds_with_the_seed_restitution() {
+    let (ok, text) = run_case("bouncingBall", "Allrun", &[]);
+    assert!(ok, "bouncingBall failed");
+    let restitution = figure(&text, "worst bounce restitution error:");
+    assert!(
+        restitution.abs() < 1.0,
+        "a bounce's restitution is {restitution}% off 0.8"
+    );
+    let height = figure(&text, "worst rebound height error:");
+    assert!(
+        height.abs() < 2.0,
+        "a rebound height is {height}% off the reference with air"
+    );
+    let flight = figure(&text, "worst impact time error:");
+    assert!(
+        flight.abs() < 1.0,
+        "a flight is {flight}% off the reference"
+    );
+}
+
+#[test]
+fn settling_velocity_across_regimes() {
+    let (ok, text) = run_case("settlingSphere", "regimes", &["--quick"]);
+    assert!(ok, "settlingSphere regimes failed");
+    let error = figure(&text, "worst Schiller-Naumann error:");
+    assert!(
+        error.abs() < 2.0,
+        "terminal velocity {error}% from Schiller-Naumann"
+    );
+    let stokes = percent_before(&text, "% from Stokes");
+    assert!(stokes.abs() < 3.5, "at Re = 0.1, {stokes}% from Stokes");
+}
+
+#[test]
+fn coupling_interval_keeps_the_terminal_velocity() {
+    let (ok, text) = run_case("settlingSphere", "sweep", &["5e-3:5"]);
+    assert!(ok, "settlingSphere sweep failed");
+    let error = figure(&text, "worst terminal velocity error");
+    assert!(
+        error.abs() < 2.0,
+        "with couplingInterval 5: {error}% from Schiller-Naumann"
     );
 }

@@ -306,7 +306,8 @@ if plot:
         tt = np.linspace(0.0, t_end, 4000)
         ya, va = state_a(tt)
         yb, vb = state_b(tt)
-        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+        fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(7, 8), sharex=True,
+                                            gridspec_kw=dict(height_ratios=[3, 2, 2]))
         ax1.plot(t_sim, 1e3 * y_sim, "-", lw=2.2, color="C0", label="demPimpleFoam (track.dat)")
         ax1.plot(tt, 1e3 * ya, "--", lw=1, color="k", label="(a) ballistic, e = %g" % e)
         ax1.plot(tt, 1e3 * yb, ":", lw=1.4, color="C3", label="(b) + drag + buoyancy")
@@ -317,9 +318,13 @@ if plot:
         ax2.plot(t_sim, v_sim, "-", lw=2.2, color="C0", label="demPimpleFoam")
         ax2.plot(tt, va, "--", lw=1, color="k", label="(a)")
         ax2.plot(tt, vb, ":", lw=1.4, color="C3", label="(b)")
-        ax2.set_xlabel("t [s]")
         ax2.set_ylabel("vertical velocity [m/s]")
-        for ax in (ax1, ax2):
+        ax3.plot(t_sim, 1e3 * (y_sim - y_a), "--", lw=1, color="k", label="sim - (a)")
+        ax3.plot(t_sim, 1e3 * (y_sim - y_b), "-", lw=1.2, color="C3", label="sim - (b)")
+        ax3.set_ylabel("height difference [mm]")
+        ax3.set_xlabel("t [s]")
+        ax3.legend(loc="lower left", fontsize=8)
+        for ax in (ax1, ax2, ax3):
             ax.grid(True, alpha=0.3)
         fig.tight_layout()
         fig.savefig(os.path.join(case, "bouncingBall.png"), dpi=120)

@@ -69,6 +69,7 @@ def main(dat, png):
     wall = np.array([float(r[3]) for r in rows])
     ok = [r[4] == "yes" for r in rows]
     substeps = np.array([float(r[8]) for r in rows])
+    cpu = np.array([float(r[11]) if len(r) > 11 else math.nan for r in rows])
     finite = height[np.isfinite(height)]
     top = 2.0 * max(finite.max() if finite.size else 1.0, 2.0)
 
@@ -77,6 +78,9 @@ def main(dat, png):
                             (axes[1], substeps, "DEM sub-steps over the run")):
         front = pareto(cost, height, ok)
         stable = [i for i in range(len(rows)) if ok[i]]
+        if cost is wall and np.isfinite(cpu).any():
+            ax.plot(cpu, height, "s", mfc="none", color="0.65", ms=5,
+                    label="height, against CPU time")
         ax.plot(cost[stable], height[stable], "o", color="C0", label="rebound height (worst)")
         ax.plot(cost[stable], np.maximum(rest[stable], 1e-3), "^", mfc="none", color="C2",
                 label="bounce restitution (worst)")
@@ -106,12 +110,13 @@ def main(dat, png):
                 color="0.4")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlim(cost.min() / 1.6, cost.max() * 2.5)
+        lo = np.nanmin(np.concatenate([cost, cpu])) if cost is wall else cost.min()
+        ax.set_xlim(lo / 1.6, cost.max() * 2.5)
         ax.set_ylim(5e-3, top * 1.5)
         ax.set_xlabel(label)
         ax.set_ylabel("|error| vs reference [%]")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7.5, loc="upper right")
+        ax.legend(fontsize=7.5, loc="lower right")
     fig.suptitle("bouncingBall: collisionResolutionSteps, fluid deltaT (labels: steps, deltaT)",
                  fontsize=10)
     fig.tight_layout()

@@ -206,7 +206,7 @@ try:
              label="measured vs Schiller-Naumann")
     re_line = np.logspace(-1.3, 2.2, 200)
     ax1.plot(re_line, -100 * 0.15 * re_line ** 0.687 / (1 + 0.15 * re_line ** 0.687), "--",
-             color="C3", lw=1, label="Stokes vs Schiller-Naumann (the gap)")
+             color="C3", lw=1, label="v_SN / v_Stokes - 1 (the gap)")
     st = [r for r in rows if r["re_sn"] <= 0.2 * (1 + 1e-6)]
     if st:
         ax1.plot([r["re_sn"] for r in st], [100 * (r["v"] / r["v_st"] - 1) for r in st], "s",

@@ -55,6 +55,7 @@ def plot(dat, png):
     wall = np.array([float(r[5]) for r in rows])
     ok = np.array([r[6] == "yes" for r in rows])
     shape = np.array([float(r[8]) for r in rows])
+    cpu = np.array([float(r[9]) if len(r) > 9 else math.nan for r in rows])
     markers = {"1": "o", "2": "s", "5": "D"}
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
     panels = ((axes[0], [(terminal, "C2", "|v(0.2 s) / v_SN - 1|")], "terminal velocity"),
@@ -78,6 +79,10 @@ def plot(dat, png):
                             (wall[i], max(values[i], 1e-4)), textcoords="offset points",
                             xytext=(3, 5 if i % 2 else -9), fontsize=6.5,
                             fontweight="bold" if bold else "normal")
+        if np.isfinite(cpu).any():
+            first = series[0][0]
+            ax.plot(cpu, np.maximum(first, 1e-4), "x", color="0.6", ms=4,
+                    label="same, against CPU time")
         for n, m in markers.items():
             ax.plot([], [], m, color="0.4", mfc="none", label="couplingInterval %s" % n)
         ax.set_xscale("log")
