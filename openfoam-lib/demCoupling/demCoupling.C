@@ -156,8 +156,10 @@ void Foam::demCoupling::readSettings()
     s.fluid_torque = fluidTorque_;
     s.min_voidage = couplingDict.getOrDefault<scalar>("minVoidage", 0.3);
 
+    // Default from the bouncingBall sweep: 60 keeps every bounce's restitution
+    // within 0.2 %; the seed's 30 gives up to 0.34 % (cases/bouncingBall/README.md)
     s.collision_resolution_steps =
-        dict.get<scalar>("collisionResolutionSteps");
+        dict.getOrDefault<scalar>("collisionResolutionSteps", 60);
 
     couplingInterval_ = dict.getOrDefault<label>("couplingInterval", 1);
     if (couplingInterval_ < 1)
