@@ -65,6 +65,8 @@ pub struct Scene {
     buffers: Vec<ForceBuffer>,
     forces_current: bool,
     speed_hold: SpeedHold,
+    /// Largest diameter ever inserted, m (sets the skin and the wall bins).
+    d_max: f64,
     next_id: u64,
 }
 
@@ -122,6 +124,7 @@ impl Scene {
             buffers: Vec::new(),
             forces_current: false,
             speed_hold: SpeedHold::default(),
+            d_max: 0.0,
             next_id: 0,
         };
         for p in initial {
@@ -136,8 +139,13 @@ impl Scene {
         self.particles.push(p, density, self.next_id);
         self.next_id += 1;
         self.wall_springs.push(WallSprings::default());
-        let d_max = self.particles.diameter.iter().cloned().fold(0.0, f64::max);
-        self.neighbours = NeighbourList::new(self.config.neighbour_skin * d_max);
+        // The skin follows the largest diameter; a new pair list is built on the next step.
+        if p.diameter > self.d_max {
+            self.d_max = p.diameter;
+            self.neighbours = NeighbourList::new(self.config.neighbour_skin * self.d_max);
+        } else {
+            self.neighbours.invalidate();
+        }
         self.forces_current = false;
     }
 
@@ -159,8 +167,11 @@ impl Scene {
             .chunks_exact(3)
             .map(|t| [t[0], t[1], t[2]])
             .collect();
-        let d_max = self.particles.diameter.iter().cloned().fold(0.0, f64::max);
-        let bin = if d_max > 0.0 { 2.0 * d_max } else { 1.0 };
+        let bin = if self.d_max > 0.0 {
+            2.0 * self.d_max
+        } else {
+            1.0
+        };
         self.walls = Some(WallMesh::new(points.to_vec(), triangles, bin)?);
         self.forces_current = false;
         Ok(())

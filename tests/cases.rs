@@ -190,3 +190,19 @@ fn coupling_interval_keeps_the_terminal_velocity() {
         "with couplingInterval 5: {error}% from Schiller-Naumann"
     );
 }
+
+#[test]
+fn ergun_bed_follows_ergun_then_carries_its_weight() {
+    let (ok, text) = run_case("ergunBed", "Allrun", &["-test"]);
+    assert!(ok, "ergunBed -test failed");
+    let below = figure(&text, "below U_mf: largest error");
+    assert!(
+        below < 10.0,
+        "pressure drop {below}% from Ergun below minimum fluidisation"
+    );
+    let above = figure(&text, "above U_mf: largest error");
+    assert!(
+        above < 10.0,
+        "pressure drop {above}% from the bed weight above it"
+    );
+}

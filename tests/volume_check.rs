@@ -141,7 +141,10 @@ fn volume_error(bed: &Bed, coupling: Option<Coupling>) -> f64 {
     let clipped = scene
         .exchange_fields(&bed.cells, &bed.volumes, &mut voidage, &mut k, &mut k_up)
         .unwrap();
-    assert_eq!(clipped, 0, "no cell is over 95 % solid: nothing may be clipped");
+    assert_eq!(
+        clipped, 0,
+        "no cell is over 95 % solid: nothing may be clipped"
+    );
     assert!(voidage.iter().all(|e| (0.0..=1.0).contains(e)));
     // Not advanced: no fluid values, so no exchange.
     assert!(k.iter().chain(&k_up).all(|x| *x == 0.0));

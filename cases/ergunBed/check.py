@@ -17,7 +17,7 @@
    - above U_mf: against the bed weight per area, N V_p (rho_p - rho_f) g / A;
    U_mf: where Ergun (measured eps, L) reaches the bed weight; steps within 10 % of U_mf
    are reported but not judged (the bed is neither fixed nor fluidised there).
-3. ergunBed.png: dp against U with the Ergun line, the plateau and U_mf; dp(t).
+3. ergunBed.png: dp against U with the Ergun lines, the plateau and U_mf; dp(t); phi(z).
 
     check.py [--case DIR] [--tol 0.10]
 

@@ -1,19 +1,23 @@
 #!/usr/bin/python3
 """Writes the variant-dependent files of cases/ergunBed (README.md):
 
-    system/blockMeshDict        the cylinder as a 5-block O-grid (the tutorial's topology)
-    system/caseParameters       endTime, inlet velocity table, probe points (#included by
-                                system/controlDict and 0/U)
+    system/blockMeshDict        the cylinder as the tutorial's 5-block O-grid, coarser in
+                                the plane, with layers refined where the bed's surface is
+                                expected
+    system/caseParameters       settleTime, endTime, writeInterval, inletSteps,
+                                inletVelocityExpr, probeLocations (#included by
+                                system/controlDict and 0/U; check.py reads it too)
     constant/particlePositions  `particles ( ... );`, #included by constant/demProperties:
                                 a jittered square lattice inside the cylinder
 
     setup.py full|test|volume [CASE]      (CASE: the case folder, default this script's)
 
 full    the CFDEMcoupling ErgunTestMPI bed: 10000 spheres, R = 13.8 mm, H = 55.3 mm;
-test    the short variant for the test suite: about 2000 spheres, R = 9.1 mm, H = 27.5 mm;
-volume  the test mesh and particles, no inflow, a few steps (volumeCheck).
+test    the short variant for the test suite: 2600 spheres, R = 7.5 mm, H = 35 mm (an
+        octagonal column: 2 x 2 core cells), the same bed height, three shorter steps;
+volume  the test mesh and particles, fluid at rest, 10 fluid steps (volumeCheck).
 
-Deterministic (numpy's generator with a fixed seed).
+Deterministic (numpy's generator with a fixed seed). /usr/bin/python3 + numpy.
 """
 import math
 import os
@@ -29,22 +33,26 @@ SEED = 20261213
 VARIANTS = {
     # R, H: cylinder radius and height (m); core: cells along a side of the O-grid's
     # square core (the ring has 4 core of them around); ring: cells from the core to the
-    # wall; layers: cells in z; half: the core's half side over R; n: particles.
-    # settle: s at rest; steps: (inlet velocity m/s, seconds held).
-    "full": dict(R=13.8e-3, H=55.3e-3, core=4, ring=1, layers=14, half=0.6, n=10000,
-                 settle=0.2,
+    # wall; half: the core's half side over R; n: particles (layers in z: z_segments).
+    # settle: s at rest; steps: (superficial inlet velocity m/s, seconds held);
+    # write: the write interval, s (a divisor of settle).
+    "full": dict(R=13.8e-3, H=55.3e-3, core=4, ring=1, half=0.6, n=10000, settle=0.2,
                  steps=[(0.002, 0.025), (0.005, 0.025), (0.01, 0.025), (0.0125, 0.025),
-                        (0.02, 0.05), (0.025, 0.05)]),
-    "test": dict(R=9.1e-3, H=27.5e-3, core=4, ring=1, layers=11, half=0.55, n=2000,
-                 settle=0.12,
-                 steps=[(0.005, 0.02), (0.01, 0.02), (0.025, 0.04)]),
+                        (0.02, 0.05), (0.025, 0.05)], write=0.025),
+    "test": dict(R=7.5e-3, H=35e-3, core=2, ring=1, half=0.5, n=2600, settle=0.2,
+                 steps=[(0.005, 0.015), (0.01, 0.015), (0.025, 0.03)], write=0.01),
 }
-VARIANTS["volume"] = dict(VARIANTS["test"], settle=0.005, steps=[])
+VARIANTS["volume"] = dict(VARIANTS["test"], settle=0.005, steps=[], write=0.005)
 
 LATTICE = 1.15 * D      # lattice spacing
 JITTER = 0.07 * D       # each coordinate moved by up to +-JITTER: gaps stay > 0
 MARGIN = 0.05 * D       # clearance from the walls at the start
 DT = 5e-4               # s: the fluid step (system/controlDict)
+EPS_GUESS = 0.445       # the settled bed's mean voidage, to place the refined band
+BAND = 3e-3             # m: the band either side of the expected surface ...
+BAND_CELL = 1e-3        # m: ... has layers of this height
+BED_CELL = 2.2e-3       # m: layers below the band (about)
+FREE_CELL = 4e-3        # m: layers above the band (about)
 
 HEADER = """/*--------------------------------*- C++ -*----------------------------------*\\
   =========                 |
@@ -73,21 +81,64 @@ def write(path, location, variant, body):
         f.write(HEADER % (location, os.path.basename(path), variant) + body + FOOTER)
 
 
+def z_segments(v, area):
+    """Cell layers in z: (z_bottom, z_top, cells) of each stacked block row. The bed's
+    surface, where the voidage jumps from about 0.45 to 1, is expected at
+    N V_p / (A (1 - EPS_GUESS)); a band of BAND either side of it has layers of
+    BAND_CELL, below it layers of about BED_CELL, above it of about FREE_CELL."""
+    surface = v["n"] * math.pi / 6 * D ** 3 / (area * (1 - EPS_GUESS))
+    levels = [0.0, surface - BAND, surface + BAND, v["H"]]
+    sizes = [BED_CELL, BAND_CELL, FREE_CELL]
+    return [(z0, z1, max(1, int(round((z1 - z0) / h))))
+            for z0, z1, h in zip(levels, levels[1:], sizes)], surface
+
+
 def block_mesh(v, variant):
     R, H, a = v["R"], v["H"], v["half"] * v["R"]
     c = R / math.sqrt(2.0)
-    n, m, nz = v["core"], v["ring"], v["layers"]
+    n, m = v["core"], v["ring"]
+    facets = 4 * n
+    area = 0.5 * facets * R * R * math.sin(2 * math.pi / facets)
+    segments, surface = z_segments(v, area)
+    levels = [z0 for z0, _, _ in segments] + [H]
     pts = []
-    for z in (0.0, H):
+    for z in levels:
         pts += [(a, a, z), (-a, a, z), (-a, -a, z), (a, -a, z),
                 (c, c, z), (-c, c, z), (-c, -c, z), (c, -c, z)]
     vertices = "\n".join("    (%.12g %.12g %.12g)  // %d" % (p + (i,)) for i, p in enumerate(pts))
-    facets = 4 * n
-    body = """// Vertical cylinder R = %(R)g m, H = %(H)g m, axis z, as the CFDEMcoupling ErgunTestMPI
-// O-grid (square core + 4 ring blocks) but coarser: core %(n)d x %(n)d cells of %(dc).2f mm,
-// ring %(n)d x %(m)d, %(nz)d layers of %(dz).3f mm: %(cells)d cells of about %(size).1f mm (d = 1 mm; the
-// cell-centre voidage needs several d). The wall is a %(facets)d-sided prism (flat faces between
-// the arc's points), inscribed radius %(rin).3f mm.
+    # The 5 blocks of a row (vertex indices of the bottom level; +8 = the level above)
+    row = [((2, 3, 0, 1), (n, n)), ((1, 0, 4, 5), (n, m)), ((6, 2, 1, 5), (m, n)),
+           ((6, 7, 3, 2), (n, m)), ((3, 7, 4, 0), (m, n))]
+    blocks, edges, walls = [], [], []
+    for k, (z0, z1, nz) in enumerate(segments):
+        o = 8 * k
+        for quad, (cx, cy) in row:
+            ids = [i + o for i in quad] + [i + o + 8 for i in quad]
+            blocks.append("    hex (%s) (%d %d %d) simpleGrading (1 1 1)"
+                          % (" ".join(map(str, ids)), cx, cy, nz))
+        walls += ["(%d %d %d %d)" % (o + i, o + j, o + j + 8, o + i + 8)
+                  for i, j in ((5, 4), (6, 5), (7, 6), (4, 7))]
+    for k, z in enumerate(levels):
+        o = 8 * k
+        edges += ["    arc %d %d (0 %.12g %.12g)" % (o + 4, o + 5, R, z),
+                  "    arc %d %d (%.12g 0 %.12g)" % (o + 5, o + 6, -R, z),
+                  "    arc %d %d (0 %.12g %.12g)" % (o + 6, o + 7, -R, z),
+                  "    arc %d %d (%.12g 0 %.12g)" % (o + 7, o + 4, R, z)]
+    top = 8 * len(segments)
+    inlet = "(0 3 2 1) (0 4 7 3) (4 0 1 5) (1 2 6 5) (3 7 6 2)"
+    outlet = " ".join("(%s)" % " ".join(str(top + i) for i in f) for f in
+                      ((0, 3, 2, 1), (0, 4, 7, 3), (4, 0, 1, 5), (1, 2, 6, 5), (3, 7, 6, 2)))
+    layers = ", ".join("%d of %.2f mm from z = %.2f mm" % (nz, 1e3 * (z1 - z0) / nz, 1e3 * z0)
+                       for z0, z1, nz in segments)
+    cells = (n * n + 4 * n * m) * sum(nz for _, _, nz in segments)
+    body = """// Vertical cylinder R = %(R)g m, H = %(H)g m, axis z: the CFDEMcoupling ErgunTestMPI
+// O-grid (square core + 4 ring blocks) with fewer, larger cells. In the plane: core
+// %(n)d x %(n)d cells of %(dc).2f mm, ring %(n)d x %(m)d, %(size).1f mm on average (the cell-centre
+// voidage needs cells of several d, d = 1 mm). In z: %(layers)s;
+// layers of %(band).1f mm where the bed's surface is expected (z = %(surface).1f mm), as the
+// pressure equation loses about half a layer of the bed's resistance there. %(cells)d cells.
+// The wall is a %(facets)d-sided prism (flat faces between the arcs' points), inscribed
+// radius %(rin).3f mm, cross-section %(area).5e m^2.
 // inlet (z = 0) is a wall for the particles (they rest on it) and an inlet for the fluid.
 scale   1;
 
@@ -98,23 +149,12 @@ vertices
 
 blocks
 (
-    hex (2 3 0 1 10 11 8 9) (%(n)d %(n)d %(nz)d) simpleGrading (1 1 1)
-    hex (1 0 4 5 9 8 12 13) (%(n)d %(m)d %(nz)d) simpleGrading (1 1 1)
-    hex (6 2 1 5 14 10 9 13) (%(m)d %(n)d %(nz)d) simpleGrading (1 1 1)
-    hex (6 7 3 2 14 15 11 10) (%(n)d %(m)d %(nz)d) simpleGrading (1 1 1)
-    hex (3 7 4 0 11 15 12 8) (%(m)d %(n)d %(nz)d) simpleGrading (1 1 1)
+%(blocks)s
 );
 
 edges
 (
-    arc 4 5 (0 %(R).12g 0)
-    arc 5 6 (-%(R).12g 0 0)
-    arc 6 7 (0 -%(R).12g 0)
-    arc 7 4 (%(R).12g 0 0)
-    arc 12 13 (0 %(R).12g %(H).12g)
-    arc 13 14 (-%(R).12g 0 %(H).12g)
-    arc 14 15 (0 -%(R).12g %(H).12g)
-    arc 15 12 (%(R).12g 0 %(H).12g)
+%(edges)s
 );
 
 boundary
@@ -122,28 +162,27 @@ boundary
     inlet
     {
         type wall;
-        faces ((0 3 2 1) (0 4 7 3) (4 0 1 5) (1 2 6 5) (3 7 6 2));
+        faces (%(inlet)s);
     }
     outlet
     {
         type patch;
-        faces ((8 11 10 9) (8 12 15 11) (12 8 9 13) (9 10 14 13) (11 15 14 10));
+        faces (%(outlet)s);
     }
     wall
     {
         type wall;
-        faces ((5 4 12 13) (5 13 14 6) (6 14 15 7) (7 15 12 4));
+        faces (%(walls)s);
     }
 );
 """
-    dz = H / nz
-    area = 0.5 * facets * R * R * math.sin(2 * math.pi / facets)
-    size = (area * dz / (n * n + 4 * n * m)) ** (1.0 / 3.0)
     write("system/blockMeshDict", "system", variant, body % dict(
-        R=R, H=H, n=n, m=m, nz=nz, dc=2e3 * a / n, dz=1e3 * dz, facets=facets,
-        cells=(n * n + 4 * n * m) * nz, size=1e3 * size,
-        rin=1e3 * R * math.cos(math.pi / facets), vertices=vertices))
-    return R * math.cos(math.pi / facets)
+        R=R, H=H, n=n, m=m, dc=2e3 * a / n, facets=facets, layers=layers, cells=cells,
+        size=1e3 * math.sqrt(area / (n * n + 4 * n * m)), band=1e3 * BAND_CELL,
+        surface=1e3 * surface, rin=1e3 * R * math.cos(math.pi / facets), area=area,
+        vertices=vertices, blocks="\n".join(blocks), edges="\n".join(edges),
+        inlet=inlet, outlet=outlet, walls=" ".join(walls)))
+    return R * math.cos(math.pi / facets), cells
 
 
 def particles(v, variant, r_in):
@@ -198,6 +237,7 @@ def parameters(v, variant):
 // inlet velocity in steps: (U m/s, from s, to s) (read by check.py)
 settleTime      %g;
 endTime         %.6g;
+writeInterval   %g;
 inletSteps
 (
 %s
@@ -215,7 +255,7 @@ probeLocations
     (1e-4 1e-4 1e-4)
     (1e-4 1e-4 %.6g)
 );
-""" % (v["settle"], t, "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
+""" % (v["settle"], t, v["write"], "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
        us, H - 0.0024)
     write("system/caseParameters", "system", variant, body)
     return t
@@ -229,12 +269,12 @@ def main():
     if len(sys.argv) == 3:
         case = os.path.abspath(sys.argv[2])
     v = VARIANTS[variant]
-    r_in = block_mesh(v, variant)
+    r_in, cells = block_mesh(v, variant)
     per_layer, layers, top = particles(v, variant, r_in)
     end = parameters(v, variant)
     print("setup.py %s: R = %g m, H = %g m, %d cells, %d particles (%d a layer, %d layers, "
           "top %.4g m), settle %g s, end %g s"
-          % (variant, v["R"], v["H"], (v["core"] ** 2 + 4 * v["core"] * v["ring"]) * v["layers"],
+          % (variant, v["R"], v["H"], cells,
              v["n"], per_layer, layers, top, v["settle"], end))
 
 
