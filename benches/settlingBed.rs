@@ -13,6 +13,7 @@
 //! - `BENCH_N` = 1e4 (20x20x25, default) | 1e5 (80x50x25) | any count (nz = 25, nx = ny);
 //!   or `BENCH_NX`, `BENCH_NY`, `BENCH_NZ`;
 //! - `BENCH_SETTLE` (12000 steps), `BENCH_BLOCK` (2000 steps), `BENCH_BLOCKS` (3);
+//! - `BENCH_SKIN` (0.5): Verlet skin over d (the peers use 0.5 d);
 //! - `BENCH_K` (10): DEM steps per `Scene::advance` call (dt = k * 1e-5 s);
 //! - `BENCH_SEED` (15485863);
 //! - `BENCH_STATE` = file: if it exists, start from the bed saved there (and settle 1000
@@ -72,6 +73,8 @@ struct Bed {
     d_max: f64,
     /// Box (0,0,0)-(lx,ly,lz).
     size: Vec3,
+    /// Verlet skin over d (the peers: 0.5).
+    skin: f64,
 }
 
 impl Bed {
@@ -111,6 +114,7 @@ impl Bed {
             d,
             d_max,
             size,
+            skin: env_or("BENCH_SKIN", 0.5),
         }
     }
 
@@ -156,7 +160,7 @@ impl Bed {
             coupling: None,
             collision_resolution_steps,
             min_impact_velocity: IMPACT_SPEED,
-            neighbour_skin: 0.5 * self.d / self.d_max,
+            neighbour_skin: self.skin * self.d / self.d_max,
             bounds: (Vec3::zeros(), self.size),
         }
     }
@@ -251,7 +255,7 @@ fn save_state(path: &str, scene: &Scene) -> std::io::Result<()> {
         scene.angular_velocities(),
         scene.diameters(),
     );
-    for i in 0..scene.size() {
+    for (i, &diameter) in d.iter().enumerate() {
         let k = 3 * i;
         let values = [
             x[k],
@@ -263,7 +267,7 @@ fn save_state(path: &str, scene: &Scene) -> std::io::Result<()> {
             w[k],
             w[k + 1],
             w[k + 2],
-            d[i],
+            diameter,
         ];
         let line: Vec<String> = values.iter().map(|c| format!("{c:e}")).collect();
         writeln!(text, "{}", line.join(" ")).unwrap();
@@ -362,7 +366,7 @@ fn main() {
     let seed: u64 = env_or("BENCH_SEED", 15485863);
     let n = bed.count();
     println!(
-        "settlingBed: scene {} N = {} ({}x{}x{}), box {:.4} x {:.4} x {:.4} m, d_max {} mm",
+        "settlingBed: scene {} N = {} ({}x{}x{}), box {:.4} x {:.4} x {:.4} m, d_max {} mm, skin {} d",
         bed.name(),
         n,
         bed.dims[0],
@@ -371,7 +375,8 @@ fn main() {
         bed.size.x,
         bed.size.y,
         bed.size.z,
-        bed.d_max * 1e3
+        bed.d_max * 1e3,
+        bed.skin
     );
     println!(
         "threads: RAYON_NUM_THREADS = {} (rayon's pool would use {}; whether src uses rayon is up to src)",

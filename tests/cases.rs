@@ -206,3 +206,14 @@ fn ergun_bed_follows_ergun_then_carries_its_weight() {
         "pressure drop {above}% from the bed weight above it"
     );
 }
+
+#[test]
+fn through_the_solver_the_voidage_field_holds_all_the_particle_volume() {
+    let (ok, text) = run_case("ergunBed", "volumeCheck", &[]);
+    assert!(ok, "volumeCheck failed");
+    let error = figure(&text, "relative error");
+    assert!(
+        error <= 1e-12,
+        "solver voidage: relative error {error:e} > 1e-12"
+    );
+}

@@ -16,8 +16,6 @@ use dem::settings::{Config, Coupling, Formulation, ParticleInit};
 use dem::{Scene, Vec3};
 use proptest::prelude::*;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const RELATIVE: f64 = 1e-12;
 
@@ -206,81 +204,4 @@ fn a_large_poly_disperse_bed_keeps_its_volume() {
     assert!(error <= RELATIVE, "relative error {error:e}");
 }
 
-// Through the solver --------------------------------------------------------------------
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn copy(from: &Path, to: &Path) {
-    if from.is_dir() {
-        std::fs::create_dir_all(to).unwrap();
-        for entry in std::fs::read_dir(from).unwrap() {
-            let entry = entry.unwrap();
-            if entry.file_name() != "polyMesh" {
-                copy(&entry.path(), &to.join(entry.file_name()));
-            }
-        }
-    } else {
-        std::fs::copy(from, to).unwrap();
-    }
-}
-
-/// The number after `key` on the last line containing it.
-fn figure(text: &str, key: &str) -> f64 {
-    let line = text
-        .lines()
-        .rev()
-        .find(|l| l.contains(key))
-        .unwrap_or_else(|| panic!("no line with '{key}' in:\n{text}"));
-    let rest = &line[line.find(key).unwrap() + key.len()..];
-    let number: String = rest
-        .trim_start_matches([' ', '=', ':'])
-        .chars()
-        .take_while(|c| c.is_ascii_digit() || "+-.eE".contains(*c))
-        .collect();
-    number
-        .parse()
-        .unwrap_or_else(|_| panic!("no number after '{key}' in '{line}'"))
-}
-
-#[test]
-fn through_the_solver_the_voidage_field_holds_all_the_particle_volume() {
-    let root = root();
-    let solver = root.join("build/bin/demPimpleFoam");
-    assert!(
-        solver.exists(),
-        "{} is missing: run ./Alltest (or openfoam-lib/Allwmake) to build the solver first",
-        solver.display()
-    );
-    let run = root.join("target/case-runs/ergunBed.volumeCheck");
-    let _ = std::fs::remove_dir_all(&run);
-    std::fs::create_dir_all(&run).unwrap();
-    let source = root.join("cases/ergunBed");
-    for entry in std::fs::read_dir(&source).unwrap() {
-        let entry = entry.unwrap();
-        let file = entry.file_name().into_string().unwrap();
-        let is_result = file.starts_with("log.")
-            || file.starts_with("run.")
-            || file.ends_with(".png")
-            || ["VTK", "postProcessing"].contains(&file.as_str())
-            || (file != "0" && file.parse::<f64>().is_ok());
-        if !is_result {
-            copy(&entry.path(), &run.join(&file));
-        }
-    }
-    let output = Command::new(run.join("volumeCheck"))
-        .current_dir(&run)
-        .env("DEM_ROOT", &root)
-        .output()
-        .expect("cannot run cases/ergunBed/volumeCheck");
-    let text = String::from_utf8_lossy(&output.stdout).to_string()
-        + &String::from_utf8_lossy(&output.stderr);
-    println!("{text}");
-    assert!(output.status.success(), "volumeCheck failed");
-    let error = figure(&text, "relative error");
-    assert!(
-        error <= RELATIVE,
-        "solver voidage: relative error {error:e} > {RELATIVE:e}"
-    );
-}
+// Through the solver: tests/cases.rs runs cases/ergunBed/volumeCheck.
