@@ -71,25 +71,27 @@ def main(dat, png):
             text = name[i].replace(":", ", ")
             if name[i] == CASE:
                 ax.annotate("case: " + text, (cost[i], y), textcoords="offset points",
-                            xytext=(8, 12), fontsize=8, fontweight="bold",
+                            xytext=(12, -34), fontsize=8, fontweight="bold",
                             arrowprops=dict(arrowstyle="-", color="0.4"))
             else:
-                ax.annotate(text, (cost[i], y), textcoords="offset points", xytext=(5, -11),
-                            fontsize=7.5)
+                ax.annotate(text, (cost[i], y), textcoords="offset points", xytext=(0, 9),
+                            ha="center", fontsize=7.5)
         ax.axhline(TOLERANCE, color="0.4", ls="--", lw=1)
         lo = np.nanmin(np.concatenate([cost, cpu])) if cost is wall else np.nanmin(cost)
-        ax.text(lo, TOLERANCE, " check.py tolerance 10 %", va="bottom", fontsize=7.5,
-                color="0.3")
+        xs = np.sort(cost[np.isfinite(cost)])
+        ax.text(math.sqrt(xs[-1] * xs[-2]) if len(xs) > 1 else xs[-1], TOLERANCE * 0.97,
+                "check.py tolerance 10 %", va="top", ha="center", fontsize=7.5, color="0.3")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(lo / 1.3, np.nanmax(cost) * 1.6)
-        ax.set_ylim(floor / 1.5, top * 1.5)
+        ax.set_ylim(floor / 1.5, top * 2.5)
         ax.set_xlabel(label)
         ax.set_ylabel("|error| [%]")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7.5, loc="lower right")
     fig.suptitle("ergunBed (short variant): collisionResolutionSteps, fluid deltaT "
-                 "(labels: steps, deltaT)", fontsize=10)
+                 "(labels: steps, deltaT)%s" % ("" if not all(ok) else "; every setting stable"),
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
 
