@@ -16,6 +16,7 @@
 //! - `BENCH_SKIN` (0.5): Verlet skin over d (the peers use 0.5 d);
 //! - `BENCH_K` (10): DEM steps per `Scene::advance` call (dt = k * 1e-5 s);
 //! - `BENCH_SEED` (15485863);
+//! - `BENCH_SHUFFLE` (0): 1 shuffles the particles' memory order (lattice order otherwise);
 //! - `BENCH_STATE` = file: if it exists, start from the bed saved there (and settle 1000
 //!   steps by default, to rebuild the tangential springs); if not, save the settled bed there;
 //! - `RAYON_NUM_THREADS`: passed to rayon (the library may or may not use it).
@@ -403,6 +404,16 @@ fn main() {
         }
         None => bed.particles(seed),
     };
+    let mut initial = initial;
+    if env_or("BENCH_SHUFFLE", 0) != 0 {
+        // Memory order unrelated to space, as particles injected over time would have: what
+        // sorting by cell (design.md 5a) is for.
+        let mut rng = Rng(seed ^ 0x5EED);
+        for i in (1..initial.len()).rev() {
+            initial.swap(i, (rng.next() % (i as u64 + 1)) as usize);
+        }
+        println!("order: shuffled (BENCH_SHUFFLE)");
+    }
     // The probe holds only the smallest particle (substep() takes the smallest of each
     // material and the walls' law), so that it costs nothing at N = 1e5.
     let smallest = initial
