@@ -171,6 +171,12 @@ impl NeighbourList {
         self.valid = false;
     }
 
+    /// A new skin (m), used from the next `update` on; the springs carry over as on any rebuild.
+    pub fn set_skin(&mut self, skin: f64) {
+        self.skin = skin;
+        self.valid = false;
+    }
+
     /// Rebuilds the list if needed (see the module doc); returns true when it rebuilt.
     pub fn update(&mut self, x: &[Vec3], radius: &[f64], ids: &[u64]) -> bool {
         assert_eq!(

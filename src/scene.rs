@@ -139,10 +139,12 @@ impl Scene {
         self.particles.push(p, density, self.next_id);
         self.next_id += 1;
         self.wall_springs.push(WallSprings::default());
-        // The skin follows the largest diameter; a new pair list is built on the next step.
+        // The skin follows the largest diameter; the pair list is rebuilt on the next step.
         if p.diameter > self.d_max {
             self.d_max = p.diameter;
-            self.neighbours = NeighbourList::new(self.config.neighbour_skin * self.d_max);
+            // In place: a new list would drop every pair's spring history.
+            self.neighbours
+                .set_skin(self.config.neighbour_skin * self.d_max);
         } else {
             self.neighbours.invalidate();
         }
