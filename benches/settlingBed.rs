@@ -149,6 +149,7 @@ impl Bed {
             collision_resolution_steps,
             min_impact_velocity: IMPACT_SPEED,
             neighbour_skin: self.skin * self.d / self.d_max,
+            stepping: Default::default(),
             plane: None,
         }
     }

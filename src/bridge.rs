@@ -19,7 +19,7 @@ use crate::report;
 use crate::scene::Scene;
 use crate::settings::{
     finite_vector, non_negative, positive, Checked, Config, Coupling, Formulation, ParticleInit,
-    Plane,
+    Plane, Stepping,
 };
 use crate::Vec3;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -99,6 +99,10 @@ pub mod ffi {
         pub undisturbed_velocity: String,
         /// Verlet skin as a fraction of the largest diameter.
         pub neighbour_skin: f64,
+        /// Fine sub-steps only for the particles in reach of a contact.
+        pub multi_rate: bool,
+        /// Steps a contact from this restitution error instead (0: none).
+        pub restitution_tolerance: f64,
         /// A 2D mesh's empty direction (its `empty` patches' normal); zero for 3D.
         pub empty_direction: [f64; 3],
         /// The mid-plane's position along the unit `empty_direction`, m (2D only).
@@ -110,6 +114,8 @@ pub mod ffi {
     pub struct StepReport {
         pub particles: usize,
         pub substeps: usize,
+        /// Particles that took the `substeps` (multi-rate: the others took one step).
+        pub fine_particles: usize,
         /// Translational + rotational, J.
         pub kinetic_energy: f64,
         /// Largest overlap over its pair's smaller diameter, during the step.
@@ -338,6 +344,7 @@ fn step_report(r: report::StepReport) -> StepReport {
     StepReport {
         particles: r.particles,
         substeps: r.substeps,
+        fine_particles: r.fine_particles,
         kinetic_energy: r.kinetic_energy,
         max_overlap_by_diameter: r.max_overlap_by_diameter,
         contacts: r.contacts,
@@ -695,22 +702,45 @@ pub fn config(s: &Settings) -> Checked<Config> {
         })
     };
 
+    let pair = interaction("pairInteraction", &s.pair_interaction)?;
+    let wall = interaction("wallInteraction", &s.wall_interaction)?;
     Ok(Config {
         material_names: names.clone(),
         materials,
         wall_material,
-        pair: interaction("pairInteraction", &s.pair_interaction)?,
-        wall: interaction("wallInteraction", &s.wall_interaction)?,
+        pair,
+        wall,
         gravity: finite_vector("g", s.gravity)?,
         coupling,
-        collision_resolution_steps: positive(
-            "collisionResolutionSteps",
-            s.collision_resolution_steps,
-        )?,
+        collision_resolution_steps: steps_a_contact(s, &pair, &wall)?,
         min_impact_velocity: positive("minImpactVelocity", s.min_impact_velocity)?,
         neighbour_skin: positive("neighbourSkin", s.neighbour_skin)?,
+        stepping: Stepping {
+            multi_rate: s.multi_rate,
+            restitution_tolerance: (s.restitution_tolerance != 0.0)
+                .then_some(s.restitution_tolerance),
+        },
         plane,
     })
+}
+
+/// collisionResolutionSteps, or the fewest that meet restitutionTolerance for the pair and
+/// (unless adhesive) wall restitutions (contact/impact.rs).
+fn steps_a_contact(s: &Settings, pair: &Interaction, wall: &Interaction) -> Checked<f64> {
+    let tolerance = s.restitution_tolerance;
+    if tolerance == 0.0 {
+        return positive("collisionResolutionSteps", s.collision_resolution_steps);
+    }
+    if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) {
+        return Err(format!(
+            "restitutionTolerance = {tolerance}: must be between 0 and 1 (a relative error)"
+        ));
+    }
+    let restitutions: Vec<f64> = [pair.restitution, wall.restitution]
+        .into_iter()
+        .filter(|&e| e > 0.0)
+        .collect();
+    crate::contact::impact::steps_for_restitution(&restitutions, tolerance)
 }
 
 /// Resolves and checks the particle list against the configuration.
@@ -815,6 +845,8 @@ mod tests {
             min_voidage: 0.3,
             undisturbed_velocity: "none".into(),
             neighbour_skin: 0.5,
+            multi_rate: true,
+            restitution_tolerance: 0.0,
             empty_direction: [0.0; 3],
             mid_plane: 0.0,
         }
@@ -839,6 +871,20 @@ mod tests {
         assert_eq!(coupling.formulation, Formulation::B);
         (s.fluid_coupling, s.drag_model) = (false, "none".into());
         assert_eq!(config(&s).unwrap().coupling, None);
+    }
+
+    #[test]
+    fn a_restitution_tolerance_picks_the_steps_a_contact() {
+        let mut s = example();
+        s.restitution_tolerance = 1e-3;
+        let c = config(&s).unwrap();
+        let (e_pair, e_wall) = (c.pair.restitution, c.wall.restitution);
+        let picked = crate::contact::impact::steps_for_restitution(&[e_pair, e_wall], 1e-3);
+        assert_eq!(c.collision_resolution_steps, picked.unwrap());
+        assert_ne!(c.collision_resolution_steps, s.collision_resolution_steps);
+        assert_eq!(c.stepping.restitution_tolerance, Some(1e-3));
+        assert!(error_of(|s| s.restitution_tolerance = 2.0).starts_with("restitutionTolerance"));
+        assert!(error_of(|s| s.restitution_tolerance = -1e-3).starts_with("restitutionTolerance"));
     }
 
     #[test]

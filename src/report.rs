@@ -8,6 +8,8 @@ use crate::settings::Formulation;
 pub struct StepReport {
     pub particles: usize,
     pub substeps: usize,
+    /// Particles that took the `substeps` (multi-rate: the others took one step).
+    pub fine_particles: usize,
     /// Translational + rotational, J.
     pub kinetic_energy: f64,
     /// Largest overlap over its pair's smaller diameter, during the step.
@@ -61,6 +63,7 @@ impl ForceStats {
         StepReport {
             particles,
             substeps,
+            fine_particles: particles,
             kinetic_energy,
             max_overlap_by_diameter: self.max_overlap_by_diameter,
             contacts: self.contacts,
@@ -108,8 +111,18 @@ pub fn describe(scene: &Scene) -> String {
             None => "motion: 3D".into(),
         },
         format!(
-            "sub-steps: Hertz contact time / {} (approach speed >= {} m/s)",
-            c.collision_resolution_steps, c.min_impact_velocity
+            "sub-steps: Hertz contact time / {}{} (approach speed >= {} m/s); {}",
+            c.collision_resolution_steps,
+            match c.stepping.restitution_tolerance {
+                Some(t) => format!(" (the fewest for restitution within {t:e} at any entry phase)"),
+                None => String::new(),
+            },
+            c.min_impact_velocity,
+            if c.stepping.multi_rate {
+                "multi-rate: particles out of every contact's reach take one step"
+            } else {
+                "every particle takes them"
+            }
         ),
     ];
     match &c.coupling {

@@ -96,8 +96,8 @@ impl Laws {
 struct Stepper {
     laws: Laws,
     pair_forces: fn(&mut Scene, f64) -> ForceStats,
-    wall_forces: fn(&mut Scene, f64) -> ForceStats,
-    kick: fn(&mut Scene, f64),
+    wall_forces: fn(&mut Scene, f64, Moving) -> ForceStats,
+    kick: fn(&mut Scene, f64, Moving),
     exchange: fn(&Scene, CellFields) -> Result<usize, String>,
 }
 
@@ -144,7 +144,7 @@ impl Stepper {
     }
 
     fn fluid_forces<C: Cohesion, R: Rolling, K: ExchangeLaw>(laws: Laws, c: &Coupling) -> Self {
-        let kick: fn(&mut Scene, f64) = match (c.pressure_gradient_force, c.fluid_torque) {
+        let kick: fn(&mut Scene, f64, Moving) = match (c.pressure_gradient_force, c.fluid_torque) {
             (false, false) => Self::motion::<K, NoPressureForce, NoFluidTorque>(laws),
             (true, false) => Self::motion::<K, Buoyancy, NoFluidTorque>(laws),
             (false, true) => Self::motion::<K, NoPressureForce, StokesTorque>(laws),
@@ -153,7 +153,9 @@ impl Stepper {
         Self::of::<C, R, K>(laws, kick)
     }
 
-    fn motion<K: ExchangeLaw, P: PressureForce, T: FluidTorque>(laws: Laws) -> fn(&mut Scene, f64) {
+    fn motion<K: ExchangeLaw, P: PressureForce, T: FluidTorque>(
+        laws: Laws,
+    ) -> fn(&mut Scene, f64, Moving) {
         if laws.planar {
             coupled_kick::<K, P, T, Planar>
         } else {
@@ -161,7 +163,10 @@ impl Stepper {
         }
     }
 
-    fn of<C: Cohesion, R: Rolling, K: ExchangeLaw>(laws: Laws, kick: fn(&mut Scene, f64)) -> Self {
+    fn of<C: Cohesion, R: Rolling, K: ExchangeLaw>(
+        laws: Laws,
+        kick: fn(&mut Scene, f64, Moving),
+    ) -> Self {
         Self {
             laws,
             pair_forces: pair_forces::<C, R>,
@@ -206,6 +211,47 @@ pub struct Scene {
     injectors: Vec<Injector>,
     /// Where the particles went: in the scene, left through a patch, lost.
     bookkeeping: Bookkeeping,
+}
+
+/// How many times what a particle can travel in a fluid step counts as its reach in the
+/// multi-rate split ([`Scene::split_by_reach`]): room for the windows of the fine steps.
+const REACH_MARGIN: f64 = 1.5;
+
+/// The particles of a fluid step: those that take the fine sub-steps and those that take one.
+struct Split {
+    fine: Vec<u32>,
+    free: Vec<u32>,
+}
+
+impl Split {
+    fn of(fine: &[bool]) -> Self {
+        let (mut f, mut free) = (Vec::new(), Vec::new());
+        for (i, &is_fine) in fine.iter().enumerate() {
+            if is_fine {
+                f.push(i as u32)
+            } else {
+                free.push(i as u32)
+            }
+        }
+        Self { fine: f, free }
+    }
+}
+
+/// The particles a stage works on: all, or a subset (the multi-rate split).
+#[derive(Clone, Copy)]
+enum Moving<'a> {
+    All(usize),
+    Only(&'a [u32]),
+}
+
+impl Moving<'_> {
+    #[inline(always)]
+    fn each(self, mut f: impl FnMut(usize)) {
+        match self {
+            Moving::All(n) => (0..n).for_each(f),
+            Moving::Only(list) => list.iter().for_each(|&i| f(i as usize)),
+        }
+    }
 }
 
 /// The approach speed that sets the sub-step, kept for one contact duration.
@@ -382,19 +428,19 @@ impl Scene {
     /// fastest particle's, held for one contact duration: a contact under way keeps the
     /// resolution its impact speed needs while the particle slows down inside it.
     pub fn substep(&self) -> f64 {
-        self.substep_at(self.fastest_speed().max(self.speed_hold.speed))
+        let all = Moving::All(self.particles.len());
+        self.substep_at(self.fastest_speed(all).max(self.speed_hold.speed), all)
     }
 
-    fn fastest_speed(&self) -> f64 {
-        self.particles
-            .v
-            .iter()
-            .map(|v| v.norm_squared())
-            .fold(0.0, f64::max)
-            .sqrt()
+    fn fastest_speed(&self, moving: Moving) -> f64 {
+        let v = &self.particles.v;
+        let mut fastest: f64 = 0.0;
+        moving.each(|i| fastest = fastest.max(v[i].norm_squared()));
+        fastest.sqrt()
     }
 
-    fn substep_at(&self, v_max: f64) -> f64 {
+    /// The sub-step of the particles `moving` at the approach speed `v_max`.
+    fn substep_at(&self, v_max: f64, moving: Moving) -> f64 {
         let p = &self.particles;
         if p.is_empty() {
             return f64::INFINITY;
@@ -405,12 +451,12 @@ impl Scene {
         let n_materials = self.config.materials.len();
         // The smallest particle of each material has the shortest contacts.
         let mut smallest = vec![(f64::INFINITY, 0.0); n_materials];
-        for i in 0..p.len() {
+        moving.each(|i| {
             let s = &mut smallest[p.material[i] as usize];
             if p.radius[i] < s.0 {
                 *s = (p.radius[i], p.mass[i]);
             }
-        }
+        });
         let mut t = f64::INFINITY;
         for (a, &(ra, ma)) in smallest.iter().enumerate() {
             if ra.is_infinite() {
@@ -436,18 +482,19 @@ impl Scene {
         t / self.config.collision_resolution_steps
     }
 
-    /// Updates the held approach speed for a step of `dt` and returns the sub-step.
-    fn hold_speed(&mut self, dt: f64) -> f64 {
-        let v_now = self.fastest_speed();
+    /// Updates the held approach speed for a step of `dt` of the particles `moving` and
+    /// returns their sub-step.
+    fn hold_speed(&mut self, dt: f64, moving: Moving) -> f64 {
+        let v_now = self.fastest_speed(moving);
         let hold = &mut self.speed_hold;
         if v_now >= hold.speed || hold.time_left <= 0.0 {
-            let contact = self.substep_at(v_now) * self.config.collision_resolution_steps;
+            let contact = self.substep_at(v_now, moving) * self.config.collision_resolution_steps;
             self.speed_hold = SpeedHold {
                 speed: v_now,
                 time_left: dt + contact,
             };
         }
-        let h = self.substep_at(self.speed_hold.speed);
+        let h = self.substep_at(self.speed_hold.speed, moving);
         self.speed_hold.time_left -= dt;
         h
     }
@@ -466,21 +513,25 @@ impl Scene {
         if n == 0 {
             return Ok(StepReport::default());
         }
-        let mut substeps = (dt / self.hold_speed(dt)).ceil().max(1.0);
+        // Multi-rate: the particles in reach of a contact take the fine steps, the others
+        // one step of the whole fluid step, after them (nothing of theirs can be reached).
+        let split = self.split_by_reach(dt);
+        let mixed =
+            self.config.stepping.multi_rate && !split.fine.is_empty() && !split.free.is_empty();
+        let moving = if mixed {
+            Moving::Only(&split.fine)
+        } else {
+            Moving::All(n)
+        };
+        let mut substeps = (dt / self.hold_speed(dt, moving)).ceil().max(1.0);
         self.check_wall_impacts(dt, dt / substeps)?;
-        let free = substeps > 1.0 && self.nothing_in_reach(dt);
+        let free = substeps > 1.0 && split.fine.is_empty();
         if free {
             // No contact exists or can start within the step: one step of the whole fluid
             // step (exact for constant forces; the drag's relaxation is exact as ever).
             substeps = 1.0;
             if !self.free_step && self.forces_current {
-                // The last fine step's forces (a dashpot's share from a window at a contact's
-                // end) get their trailing half kick at that step, then none.
-                let (p, h) = (&mut self.particles, self.last_substep);
-                for i in 0..p.len() {
-                    p.v[i] += p.force[i] * (0.5 * h / p.mass[i]);
-                    p.omega[i] += p.torque[i] * (0.5 * h / p.inertia[i]);
-                }
+                self.release(Moving::All(n));
                 self.forces_current = false;
             }
         } else if self.free_step {
@@ -496,8 +547,14 @@ impl Scene {
         if !self.forces_current {
             self.keep_start_velocities();
             // A first evaluation has no step (0); after a whole-step, the fine step's window.
-            self.forces(if self.free_step && !free { h } else { 0.0 });
+            self.forces(
+                if self.free_step && !free { h } else { 0.0 },
+                Moving::All(n),
+            );
             self.forces_current = true;
+        }
+        if mixed {
+            self.release(Moving::Only(&split.free));
         }
         self.free_step = free;
         self.last_substep = h;
@@ -506,26 +563,54 @@ impl Scene {
             // The end's forces without a window: it would reach into a contact the next,
             // fine, step resolves (and gives its window share).
             self.keep_start_velocities();
-            self.kick(0.5 * h);
-            self.drift(h);
-            stats.merge(self.forces(0.0));
-            self.kick(0.5 * h);
+            self.kick(0.5 * h, moving);
+            self.drift(h, moving);
+            stats.merge(self.forces(0.0, moving));
+            self.kick(0.5 * h, moving);
         } else {
             for _ in 0..substeps as usize {
-                stats.merge(self.substep_once(h));
+                stats.merge(self.substep_once(h, moving));
             }
         }
+        if mixed {
+            // Without contact forces (released above, and out of every pair's reach since).
+            let free = Moving::Only(&split.free);
+            self.kick(0.5 * dt, free);
+            self.drift(dt, free);
+            self.kick(0.5 * dt, free);
+        }
         self.check_finite()?;
-        Ok(stats.report(n, substeps as usize, self.particles.kinetic_energy()))
+        let mut report = stats.report(n, substeps as usize, self.particles.kinetic_energy());
+        report.fine_particles = match (free, mixed) {
+            (true, _) => 0,
+            (false, true) => split.fine.len(),
+            (false, false) => n,
+        };
+        Ok(report)
+    }
+
+    /// The last fine step's forces (a dashpot's share from a window at a contact's end) get
+    /// their trailing half kick at that step, then none: for particles leaving the fine
+    /// steps for a whole step (free particles' forces are zero, a no-op).
+    fn release(&mut self, leaving: Moving) {
+        let (p, h) = (&mut self.particles, self.last_substep);
+        let springs = &mut self.wall_springs;
+        leaving.each(|i| {
+            p.v[i] += p.force[i] * (0.5 * h / p.mass[i]);
+            p.omega[i] += p.torque[i] * (0.5 * h / p.inertia[i]);
+            p.force[i] = Vec3::zeros();
+            p.torque[i] = Vec3::zeros();
+            springs[i] = WallSprings::default();
+        });
     }
 
     /// One velocity-Verlet sub-step of length `h`, stage by stage.
-    fn substep_once(&mut self, h: f64) -> ForceStats {
+    fn substep_once(&mut self, h: f64, moving: Moving) -> ForceStats {
         self.keep_start_velocities();
-        self.kick(0.5 * h);
-        self.drift(h);
-        let stats = self.forces(h);
-        self.kick(0.5 * h);
+        self.kick(0.5 * h, moving);
+        self.drift(h, moving);
+        let stats = self.forces(h, moving);
+        self.kick(0.5 * h, moving);
         stats
     }
 
@@ -535,28 +620,29 @@ impl Scene {
     }
 
     /// The contact forces at the current positions: neighbour update, pair forces, then wall
-    /// forces added on; the springs advance by `h` (0 for a first evaluation).
-    fn forces(&mut self, h: f64) -> ForceStats {
+    /// forces of the particles `moving` added on; the springs advance by `h` (0 for a first
+    /// evaluation). Pairs are not filtered: a pair out of reach costs a distance test.
+    fn forces(&mut self, h: f64, moving: Moving) -> ForceStats {
         if self.v_start.len() != self.particles.len() {
             // A first evaluation: nothing to predict from.
             self.keep_start_velocities();
         }
         self.update_neighbours();
         let mut stats = (self.stepper.pair_forces)(self, h);
-        stats.add(&(self.stepper.wall_forces)(self, h));
+        stats.add(&(self.stepper.wall_forces)(self, h, moving));
         stats
     }
 
-    /// Half kick: contact forces, gravity and the fluid forces of the scene's laws.
-    fn kick(&mut self, h: f64) {
-        (self.stepper.kick)(self, h)
+    /// Half kick of the particles `moving`: contact forces, gravity and the fluid forces of
+    /// the scene's laws.
+    fn kick(&mut self, h: f64, moving: Moving) {
+        (self.stepper.kick)(self, h, moving)
     }
 
-    /// x += v h.
-    fn drift(&mut self, h: f64) {
-        for (x, v) in self.particles.x.iter_mut().zip(&self.particles.v) {
-            *x += v * h;
-        }
+    /// x += v h for the particles `moving`.
+    fn drift(&mut self, h: f64, moving: Moving) {
+        let p = &mut self.particles;
+        moving.each(|i| p.x[i] += p.v[i] * h);
     }
 
     /// Rebuilds the pair list when a particle moved more than half the skin (neighbours.rs).
@@ -570,7 +656,11 @@ impl Scene {
     /// force (`rho_f / rho_p (|grad p| + |g|)`).
     fn travels(&self, dt: f64) -> Vec<f64> {
         let p = &self.particles;
-        let g = self.config.gravity.norm();
+        // A 2D scene moves in its plane only: the gravity across it does nothing.
+        let g = match self.config.plane {
+            Some(plane) => Planar::linear(self.config.gravity, &plane.normal).norm(),
+            None => self.config.gravity.norm(),
+        };
         let coupling = self.config.coupling.as_ref();
         (0..p.len())
             .map(|i| {
@@ -586,55 +676,94 @@ impl Scene {
             .collect()
     }
 
-    /// True if no contact exists or can start within `dt`: every pair's gap and every wall's
-    /// distance exceed what the two can travel. Pairs are read from the neighbour list (any
-    /// in reach: false at once), rebuilt so that an unlisted pair's gap exceeds the skin, or,
-    /// when a particle can travel half the skin, from a search of that reach.
-    fn nothing_in_reach(&mut self, dt: f64) -> bool {
-        let travel = self.travels(dt);
+    /// Splits the particles for a fluid step `dt` (multi-rate): `fine`, those that touch or
+    /// can reach a wall or another particle within the step, and `free`, the others. What a
+    /// particle can reach is `REACH_MARGIN` times what it can travel ([`Scene::travels`]),
+    /// and a particle of the fine set may be pushed as fast as the fastest of them (a
+    /// contact hands on speed); so a free particle is beyond every window of the fine steps
+    /// and, in the next step, beyond its first sub-step's window. Pairs come from the
+    /// neighbour list (any in reach: fine at once), rebuilt so that an unlisted pair's gap
+    /// exceeds the skin, or, when a particle can travel half the skin, from a search of its
+    /// own.
+    fn split_by_reach(&mut self, dt: f64) -> Split {
+        let n = self.particles.len();
+        let travel: Vec<f64> = self.travels(dt).iter().map(|t| REACH_MARGIN * t).collect();
         let furthest = travel.iter().copied().fold(0.0, f64::max);
         if furthest.is_nan() {
-            return false;
+            return Split::of(&vec![true; n]);
         }
-        let in_reach = |pairs: &[(u32, u32)], p: &Particles| {
-            pairs.iter().any(|&(i, j)| {
+        let mut fine = vec![false; n];
+        let mark = |pairs: &[(u32, u32)],
+                    p: &Particles,
+                    reach: &dyn Fn(usize) -> f64,
+                    fine: &mut [bool]| {
+            for &(i, j) in pairs {
                 let (i, j) = (i as usize, j as usize);
                 let gap = (p.x[i] - p.x[j]).norm() - p.radius[i] - p.radius[j];
-                gap < travel[i] + travel[j]
-            })
+                if gap < reach(i) + reach(j) {
+                    (fine[i], fine[j]) = (true, true);
+                }
+            }
         };
         self.update_neighbours();
-        if in_reach(self.neighbours.pairs(), &self.particles) {
-            return false;
+        mark(
+            self.neighbours.pairs(),
+            &self.particles,
+            &|i| travel[i],
+            &mut fine,
+        );
+        if fine.iter().all(|&f| f) {
+            return Split::of(&fine);
         }
-        if self.particles.len() > 1 {
-            let p = &self.particles;
-            if 2.0 * furthest < self.neighbours.skin() {
-                // The list may be older than this step: rebuilt, no pair it leaves out is
-                // within the skin.
-                self.neighbours.invalidate();
-                self.update_neighbours();
-                if in_reach(self.neighbours.pairs(), &self.particles) {
-                    return false;
-                }
+        // No pair left out: a fresh list, or a search out to what two can travel.
+        let mut wide = None;
+        let mut fresh_pairs = |scene: &mut Scene, reach: f64| -> Vec<(u32, u32)> {
+            if reach < scene.neighbours.skin() {
+                scene.neighbours.invalidate();
+                scene.update_neighbours();
+                scene.neighbours.pairs().to_vec()
             } else {
-                // Beyond the skin: a search of its own, out to what two can travel.
-                let mut wide = NeighbourList::new(2.0 * furthest);
-                wide.update(&p.x, &p.radius, &p.id);
-                if in_reach(wide.pairs(), p) {
-                    return false;
+                let p = &scene.particles;
+                let list = wide.get_or_insert_with(|| NeighbourList::new(reach));
+                list.set_skin(reach);
+                list.update(&p.x, &p.radius, &p.id);
+                list.pairs().to_vec()
+            }
+        };
+        let pairs = fresh_pairs(self, 2.0 * furthest);
+        mark(&pairs, &self.particles, &|i| travel[i], &mut fine);
+        if let Some(walls) = &self.walls {
+            let p = &self.particles;
+            let mut touches = Vec::new();
+            for i in 0..n {
+                if !fine[i] {
+                    walls.contacts(p.x[i], p.radius[i] + travel[i], &mut touches);
+                    fine[i] = !touches.is_empty();
                 }
             }
         }
-        let Some(walls) = &self.walls else {
-            return true;
-        };
-        let p = &self.particles;
-        let mut touches = Vec::new();
-        (0..p.len()).all(|i| {
-            walls.contacts(p.x[i], p.radius[i] + travel[i], &mut touches);
-            touches.is_empty()
-        })
+        // The fine set's reach at its fastest member's speed.
+        let group = (0..n)
+            .filter(|&i| fine[i])
+            .map(|i| travel[i])
+            .fold(0.0, f64::max);
+        if group > 0.0 && fine.iter().any(|&f| !f) {
+            let reach = |i: usize| if fine[i] { group } else { travel[i] };
+            let pairs = fresh_pairs(self, furthest + group);
+            let p = &self.particles;
+            let mut reached = fine.clone();
+            for &(i, j) in &pairs {
+                let (i, j) = (i as usize, j as usize);
+                if fine[i] != fine[j] {
+                    let gap = (p.x[i] - p.x[j]).norm() - p.radius[i] - p.radius[j];
+                    if gap < reach(i) + reach(j) {
+                        (reached[i], reached[j]) = (true, true);
+                    }
+                }
+            }
+            fine = reached;
+        }
+        Split::of(&fine)
     }
 
     /// Stops, naming the particle, before a wall impact it cannot survive: the Hertz overlap
@@ -879,14 +1008,14 @@ fn plane_normal(config: &Config) -> Vec3 {
 }
 
 /// Half kick without a fluid: contact forces and gravity, in the motion `D` allows.
-fn dry_kick<D: Motion>(scene: &mut Scene, h: f64) {
+fn dry_kick<D: Motion>(scene: &mut Scene, h: f64, moving: Moving) {
     let p = &mut scene.particles;
     let g = scene.config.gravity;
     let n = plane_normal(&scene.config);
-    for i in 0..p.len() {
+    moving.each(|i| {
         p.v[i] = D::linear(p.v[i] + (p.force[i] / p.mass[i] + g) * h, &n);
         p.omega[i] = D::angular(p.omega[i] + p.torque[i] * (h / p.inertia[i]), &n);
-    }
+    });
 }
 
 /// Half kick in a fluid: contact forces, gravity, the pressure-gradient force `P`, and the
@@ -895,6 +1024,7 @@ fn dry_kick<D: Motion>(scene: &mut Scene, h: f64) {
 fn coupled_kick<K: ExchangeLaw, P: PressureForce, T: FluidTorque, D: Motion>(
     scene: &mut Scene,
     h: f64,
+    moving: Moving,
 ) {
     let p = &mut scene.particles;
     let g = scene.config.gravity;
@@ -905,7 +1035,7 @@ fn coupled_kick<K: ExchangeLaw, P: PressureForce, T: FluidTorque, D: Motion>(
         .as_ref()
         .expect("the coupled kick is picked for coupled scenes only");
     let f = &scene.fluid;
-    for i in 0..p.len() {
+    moving.each(|i| {
         let d = p.diameter[i];
         let mut a = p.force[i] / p.mass[i] + g;
         P::add(&mut a, f.grad_p[i], g, c.fluid.density, d, p.mass[i]);
@@ -922,7 +1052,7 @@ fn coupled_kick<K: ExchangeLaw, P: PressureForce, T: FluidTorque, D: Motion>(
             h,
         );
         p.omega[i] = D::angular(omega, &n);
-    }
+    });
 }
 
 /// Force and torque sums of one thread's share of the pairs (no atomics: each thread owns
@@ -1030,7 +1160,11 @@ fn pair_forces<C: Cohesion, R: Rolling>(scene: &mut Scene, h: f64) -> ForceStats
 
 /// Wall forces and torques with the normal law `N`, added to the particles' arrays; the
 /// springs (kept per wall feature) advance by the step `h`.
-fn wall_forces<N: NormalLaw, C: Cohesion, R: Rolling>(scene: &mut Scene, h: f64) -> ForceStats {
+fn wall_forces<N: NormalLaw, C: Cohesion, R: Rolling>(
+    scene: &mut Scene,
+    h: f64,
+    moving: Moving,
+) -> ForceStats {
     let Scene {
         particles: p,
         v_start,
@@ -1044,7 +1178,7 @@ fn wall_forces<N: NormalLaw, C: Cohesion, R: Rolling>(scene: &mut Scene, h: f64)
     let Some(walls) = walls else {
         return stats;
     };
-    for i in 0..p.len() {
+    moving.each(|i| {
         // Out to where the step's window may reach into a contact (hertz.rs): |v| h / 2
         // (no root for a particle at rest, most of a bed).
         let r = p.radius[i];
@@ -1084,7 +1218,7 @@ fn wall_forces<N: NormalLaw, C: Cohesion, R: Rolling>(scene: &mut Scene, h: f64)
             }
         }
         wall_springs[i] = springs;
-    }
+    });
     stats
 }
 
@@ -1192,6 +1326,7 @@ mod tests {
             collision_resolution_steps: 30.0,
             min_impact_velocity: 0.1,
             neighbour_skin: 0.5,
+            stepping: Default::default(),
             plane: None,
         }
     }
@@ -1355,8 +1490,8 @@ mod tests {
             let laws = on.laws();
             assert_eq!((laws.cohesion, laws.rolling), (chi > 0.0, mu_r > 0.0));
             assert!(!laws.coupled && !laws.pressure_gradient_force && !laws.fluid_torque);
-            on.forces(0.0);
-            off.forces(0.0);
+            on.forces(0.0, Moving::All(2));
+            off.forces(0.0, Moving::All(2));
             let (a, b) = (on.particles(), off.particles());
             let p = a;
             let offset = p.x[0] - p.x[1];
@@ -1566,6 +1701,91 @@ mod tests {
         // within 1e-2 s): the fine steps.
         let report = scene.advance(1e-2, &DRY).unwrap();
         assert!(report.substeps > 1000, "{report:?}");
+    }
+
+    /// A pair colliding head-on in flight (1 mm, 0.3 m/s each) beside five smaller free
+    /// particles, gravity on; `multi_rate` as given. Returns the scene after 3 ms, the pair's
+    /// restitution and the largest sub-step count and fine-set size of a step.
+    fn pair_beside_free_ones(multi_rate: bool) -> (Scene, f64, usize, usize) {
+        let mut c = config(
+            Vec3::new(0.0, 0.0, -9.81),
+            interaction(0.0, 0.0),
+            interaction(0.0, 0.0),
+        );
+        c.stepping.multi_rate = multi_rate;
+        let (d, v) = (1e-3, 0.3);
+        let mut particles = vec![
+            ball(
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(v, 0.0, 0.0),
+                Vec3::zeros(),
+                d,
+            ),
+            ball(
+                Vec3::new(1.2 * d, 0.0, 0.0),
+                Vec3::new(-v, 0.0, 0.0),
+                Vec3::zeros(),
+                d,
+            ),
+        ];
+        for k in 0..5 {
+            let k = k as f64;
+            particles.push(ball(
+                Vec3::new(-0.02 + 8e-3 * k, 0.01, 0.005 * k),
+                Vec3::new(0.01 * k, -0.02, 0.05 - 0.03 * k),
+                Vec3::new(k, 2.0, -3.0),
+                0.5 * d * (1.0 - 0.1 * k),
+            ));
+        }
+        let mut scene = Scene::from_config(c, &particles);
+        let (mut substeps, mut fine) = (0, 0);
+        for _ in 0..30 {
+            let r = scene.advance(1e-4, &DRY).unwrap();
+            substeps = substeps.max(r.substeps);
+            fine = fine.max(r.fine_particles);
+        }
+        let p = scene.particles();
+        let e = (p.v[1].x - p.v[0].x) / (2.0 * v);
+        (scene, e, substeps, fine)
+    }
+
+    #[test]
+    fn multi_rate_free_particles_follow_the_all_fine_run_and_the_pair_keeps_its_restitution() {
+        let (multi, e_multi, steps_multi, fine_multi) = pair_beside_free_ones(true);
+        let (all, e_all, steps_all, fine_all) = pair_beside_free_ones(false);
+        // Only the pair took the fine steps, at its own (larger) particles' sub-step.
+        assert_eq!((fine_multi, fine_all), (2, 7));
+        assert!(steps_multi < steps_all, "{steps_multi} vs {steps_all}");
+        // Its restitution is the input's either way (cohesion off: within 0.1 %).
+        assert!((e_multi / 0.5 - 1.0).abs() < 1e-3, "{e_multi}");
+        assert!((e_all / 0.5 - 1.0).abs() < 1e-3, "{e_all}");
+        // The free ones took one step a fluid step: the exact parabola, as in the all-fine
+        // run, to round-off.
+        let t = 30.0 * 1e-4;
+        let g = Vec3::new(0.0, 0.0, -9.81);
+        let (a, b) = (multi.particles(), all.particles());
+        for i in 2..7 {
+            let k = (i - 2) as f64;
+            let (x0, v0) = (
+                Vec3::new(-0.02 + 8e-3 * k, 0.01, 0.005 * k),
+                Vec3::new(0.01 * k, -0.02, 0.05 - 0.03 * k),
+            );
+            let x = x0 + v0 * t + g * (0.5 * t * t);
+            assert!((a.x[i] - x).norm() < 1e-15, "{i}: {} vs {x}", a.x[i]);
+            assert!(
+                (a.x[i] - b.x[i]).norm() < 1e-15,
+                "{i}: {} vs {}",
+                a.x[i],
+                b.x[i]
+            );
+            assert!(
+                (a.v[i] - b.v[i]).norm() < 1e-14,
+                "{i}: {} vs {}",
+                a.v[i],
+                b.v[i]
+            );
+            assert_eq!(a.omega[i], b.omega[i]);
+        }
     }
 
     #[test]

@@ -30,6 +30,26 @@ pub struct Coupling {
     pub undisturbed_velocity: bool,
 }
 
+/// How the DEM step is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stepping {
+    /// Only the particles in reach of a contact take the fine sub-steps; the others one step
+    /// of the whole fluid step (`multiRate`, default on).
+    pub multi_rate: bool,
+    /// The target the steps a contact were picked from (`restitutionTolerance`: the
+    /// largest relative restitution error at any entry phase, contact/impact.rs), if any.
+    pub restitution_tolerance: Option<f64>,
+}
+
+impl Default for Stepping {
+    fn default() -> Self {
+        Self {
+            multi_rate: true,
+            restitution_tolerance: None,
+        }
+    }
+}
+
 /// The plane of a 2D scene (a mesh with `empty` patches): the particles live on it and move
 /// in it, `normal . x = offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,6 +73,8 @@ pub struct Config {
     pub min_impact_velocity: f64,
     /// Fraction of the largest diameter.
     pub neighbour_skin: f64,
+    /// How the DEM step is chosen (multi-rate, error target).
+    pub stepping: Stepping,
     /// `Some` for a 2D scene.
     pub plane: Option<Plane>,
 }

@@ -47,6 +47,7 @@ fn config_at(density: f64, youngs_modulus: f64, gravity: Vec3, steps: f64) -> Co
         collision_resolution_steps: steps,
         min_impact_velocity: 0.01,
         neighbour_skin: 0.5,
+        stepping: Default::default(),
         plane: None,
     }
 }

@@ -57,6 +57,8 @@ fn settings(drag: bool) -> ffi::Settings {
         min_voidage: 0.3,
         undisturbed_velocity: "none".into(),
         neighbour_skin: 0.5,
+        multi_rate: true,
+        restitution_tolerance: 0.0,
         empty_direction: [0.0; 3],
         mid_plane: 0.0,
     }

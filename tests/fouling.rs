@@ -193,6 +193,8 @@ fn example_settings() -> dem::bridge::ffi::Settings {
         min_impact_velocity: 0.1,
         min_voidage: 0.3,
         neighbour_skin: 0.5,
+        multi_rate: true,
+        restitution_tolerance: 0.0,
         empty_direction: [0.0; 3],
         mid_plane: 0.0,
     }

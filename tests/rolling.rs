@@ -48,6 +48,7 @@ fn config_with(mu_r: f64) -> Config {
         collision_resolution_steps: 30.0,
         min_impact_velocity: 0.1,
         neighbour_skin: 0.5,
+        stepping: Default::default(),
         plane: None,
     }
 }

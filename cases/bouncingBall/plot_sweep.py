@@ -70,8 +70,11 @@ def plot(dat, png):
         ax.plot(cost[stable], np.maximum(rest[stable], 1e-3), "^", mfc="none", color="C2",
                 label="bounce restitution (worst)")
         sweep.mark_front(ax, cost, height, front, "Pareto front (height)")
+        sweep.mark_targets(ax, name, cost, height, table.column(5), ok)
         sweep.mark_unstable(ax, cost, height, ok, top)
         for i in range(len(name)):
+            if sweep.is_target(name[i]):
+                continue
             y = height[i] if math.isfinite(height[i]) else top
             text = name[i].replace(":", ", ")
             if name[i] == "30:1e-4":

@@ -48,8 +48,11 @@ def plot(dat, png):
         ax.plot(cost[stable], np.maximum(weight[stable], floor), "^", mfc="none", color="C1",
                 label="above U_mf vs bed weight")
         sweep.mark_front(ax, cost, worst, front, "Pareto front (larger error)")
+        sweep.mark_targets(ax, name, cost, worst, table.column(6), ok)
         sweep.mark_unstable(ax, cost, worst, ok, top, "unstable / failed")
         for i in range(len(name)):
+            if sweep.is_target(name[i]):
+                continue
             y = worst[i] if ok[i] else top
             text = name[i].replace(":", ", ")
             if name[i] == CASE:

@@ -60,10 +60,16 @@ Description
         fluidTorque           on;     // optional, default on
         minVoidage            0.3;    // optional, default 0.3
     }
-    collisionResolutionSteps 30;
+    collisionResolutionSteps 30;      // optional, default 60; or instead
+    // restitutionTolerance  1e-3;    // the fewest steps a contact that give
+                                      // the restitution within this relative
+                                      // error at any entry phase (dry contact)
     couplingInterval         1;       // optional, default 1 (fluid steps per DEM call)
     minImpactVelocity        0.1;     // optional, default 0.1 m/s
     neighbourSkin            0.5;     // optional, default 0.5
+    multiRate                on;      // optional, default on: particles out of
+                                      // every contact's reach in a fluid step
+                                      // take one step, the others the fine ones
     startOverlapTolerance    0.01;    // optional, default 0.01: the largest
                                       // overlap (pair or wall) accepted at the
                                       // start, as a fraction of the smaller d

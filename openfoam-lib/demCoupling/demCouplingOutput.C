@@ -84,7 +84,7 @@ void Foam::demCoupling::createOutput()
     datFile_().precision(12);
     datFile_()
         << "# Time particles substeps kineticEnergy maxOverlapByD"
-        << " contacts wallContacts" << endl;
+        << " contacts wallContacts fineParticles" << endl;
 
     // Where the particles are and went (the bookkeeping), the aggregates
     // and the wall deposits: one column each, named
@@ -139,6 +139,10 @@ void Foam::demCoupling::report
     {
         Info<< " injected " << label(dem::injected(*scene_));
     }
+    if (label(r.fine_particles) < label(r.particles))
+    {
+        Info<< " fine " << label(r.fine_particles);
+    }
     if (couplingInterval_ > 1)
     {
         Info<< " (evolved by " << Dt << " s to t = " << t << ")";
@@ -154,7 +158,7 @@ void Foam::demCoupling::report
             << t << tab << label(r.particles) << tab << label(r.substeps)
             << tab << r.kinetic_energy << tab << r.max_overlap_by_diameter
             << tab << label(r.contacts) << tab << label(r.wall_contacts)
-            << endl;
+            << tab << label(r.fine_particles) << endl;
     }
 }
 

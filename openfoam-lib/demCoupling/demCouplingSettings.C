@@ -284,6 +284,20 @@ void Foam::demCoupling::readStepping(dem::Settings& s)
     // within 0.2 %; the seed's 30 gives up to 0.34 % (cases/bouncingBall/README.md)
     s.collision_resolution_steps =
         dict.getOrDefault<scalar>("collisionResolutionSteps", 60);
+    // Or the steps picked from a target error (src/contact/impact.rs)
+    s.restitution_tolerance =
+        dict.getOrDefault<scalar>("restitutionTolerance", 0);
+    if
+    (
+        dict.found("restitutionTolerance")
+     && dict.found("collisionResolutionSteps")
+    )
+    {
+        FatalIOErrorInFunction(dict)
+            << "collisionResolutionSteps and restitutionTolerance are both"
+            << " given: give one (the steps a contact, or the target error"
+            << " they are picked from)" << exit(FatalIOError);
+    }
 
     couplingInterval_ = dict.getOrDefault<label>("couplingInterval", 1);
     if (couplingInterval_ < 1)
@@ -295,6 +309,8 @@ void Foam::demCoupling::readStepping(dem::Settings& s)
     }
     s.min_impact_velocity = dict.getOrDefault<scalar>("minImpactVelocity", 0.1);
     s.neighbour_skin = dict.getOrDefault<scalar>("neighbourSkin", 0.5);
+    // Particles out of every contact's reach take one step (src/scene.rs)
+    s.multi_rate = dict.getOrDefault<bool>("multiRate", true);
 }
 
 
@@ -480,6 +496,7 @@ void Foam::demCoupling::readSettings()
         {
             "FoamFile", "coupling", "collisionResolutionSteps",
             "couplingInterval", "minImpactVelocity", "neighbourSkin",
+            "multiRate", "restitutionTolerance",
             "materials", "wallMaterial", "pairInteraction", "wallInteraction",
             "particles", "injection", "output", "startOverlapTolerance"
         }

@@ -15,6 +15,7 @@
 
 pub mod cohesion;
 pub mod hertz;
+pub mod impact;
 pub mod rolling;
 pub mod tangential;
 
@@ -189,6 +190,8 @@ pub(crate) mod tests {
     //! force evaluated after the drift with the half-kicked velocity), through [`force`].
 
     use super::cohesion::{NoCohesion, WithCohesion};
+    use super::impact::effective;
+    pub(crate) use super::impact::{collide, Body, Impact};
     use super::rolling::NoRolling;
     use super::*;
 
@@ -203,38 +206,6 @@ pub(crate) mod tests {
     pub(crate) fn cohesive(law: &PairLaw, c: &Contact, shear: &mut Vec3, h: f64) -> (Vec3, Vec3) {
         let f = force::<WithCohesion, NoRolling>(law, c, shear, h);
         (f.force, f.tangential)
-    }
-
-    /// A sphere: radius (m) and mass (kg).
-    #[derive(Clone, Copy, Debug)]
-    pub(crate) struct Body {
-        pub radius: f64,
-        pub mass: f64,
-    }
-
-    impl Body {
-        pub fn new(material: &Material, diameter: f64) -> Self {
-            Self {
-                radius: 0.5 * diameter,
-                mass: material.density * std::f64::consts::PI / 6.0 * diameter.powi(3),
-            }
-        }
-    }
-
-    /// What one integrated collision gives.
-    #[derive(Clone, Copy, Debug)]
-    pub(crate) struct Impact {
-        /// -v_out / v_in of the relative normal velocity.
-        pub restitution: f64,
-        /// Kinetic energy after / before.
-        pub energy_ratio: f64,
-        /// Largest |E / E_in - 1| during the contact, E kinetic plus Hertz elastic energy
-        /// (meaningful without damping).
-        pub energy_drift: f64,
-        /// From first touch to separation (interpolated within the last drift), s.
-        pub duration: f64,
-        /// Largest overlap, m.
-        pub max_overlap: f64,
     }
 
     pub(crate) const SOFT: Material = Material {
@@ -259,101 +230,6 @@ pub(crate) mod tests {
             friction,
             cohesion_energy_density: 0.0,
             rolling_friction: 0.0,
-        }
-    }
-
-    /// R* and m* of a contact of `i` with `j`, or with a wall (`None`: R* = r, m* = m).
-    pub(crate) fn effective(i: Body, j: Option<Body>) -> (f64, f64) {
-        match j {
-            Some(j) => (
-                i.radius * j.radius / (i.radius + j.radius),
-                i.mass * j.mass / (i.mass + j.mass),
-            ),
-            None => (i.radius, i.mass),
-        }
-    }
-
-    /// Head-on collision along x of `i` with `j` (centre-of-mass frame) or with a fixed wall
-    /// (`j = None`), closing in at `v_in`, with the step `h`; the bodies start `1 + phase`
-    /// steps (0 <= phase < 1) before first touch, out of reach of the first step's window.
-    pub(crate) fn collide(
-        law: &PairLaw,
-        i: Body,
-        j: Option<Body>,
-        v_in: f64,
-        h: f64,
-        phase: f64,
-    ) -> Impact {
-        let (radius, mass) = effective(i, j);
-        let k = hertz::stiffness(law.normal.e_star, radius);
-        let mj = j.map_or(f64::INFINITY, |j| j.mass);
-        let reach = i.radius + j.map_or(0.0, |j| j.radius);
-        let gap = (1.0 + phase) * v_in * h;
-        // i on the right moving left; j (or the wall's plane at x = 0) on the left.
-        let (mut xi, mut vi) = (reach + gap, -v_in * mass / i.mass);
-        let (mut xj, mut vj) = (0.0, if j.is_some() { v_in * mass / mj } else { 0.0 });
-        let energy =
-            |vi: f64, vj: f64| 0.5 * i.mass * vi * vi + j.map_or(0.0, |j| 0.5 * j.mass * vj * vj);
-        let energy_in = energy(vi, vj);
-        let mut shear = Vec3::zeros();
-        let (mut force_x, mut t, mut before) = (0.0, 0.0, -gap);
-        let mut end = None;
-        let (mut touched, mut max_overlap, mut energy_drift) = (None, 0.0f64, 0.0f64);
-        let duration = loop {
-            vi += force_x / i.mass * 0.5 * h;
-            vj -= force_x / mj * 0.5 * h;
-            xi += vi * h;
-            xj += vj * h;
-            t += h;
-            assert!(t < 1.0, "no separation");
-            let overlap = reach - (xi - xj);
-            // Positions are linear over a drift: the touch and the separation are interpolated.
-            if touched.is_none() && overlap > 0.0 {
-                touched = Some(t - h * overlap / (overlap - before));
-            }
-            if let (Some(start), true, None) = (touched, overlap <= 0.0, end) {
-                end = Some(t - h + h * before / (before - overlap) - start);
-            }
-            let force_x_prev = force_x;
-            force_x = 0.0;
-            // As the scene: a force where the step's window, |v| h / 2 about the point,
-            // reaches into the contact (hertz.rs); none once it is past.
-            if overlap > -0.5 * h * (vi - vj).abs() {
-                max_overlap = max_overlap.max(overlap);
-                let c = Contact {
-                    normal: Vec3::x(),
-                    overlap,
-                    radius,
-                    mass,
-                    velocity: Vec3::new(vi - vj, 0.0, 0.0),
-                    spin: Vec3::zeros(),
-                    area: 0.0,
-                };
-                // The scene's prediction of the velocity at the point: h/2 a_n on top.
-                let predicted = 0.5 * h * force_x_prev * (1.0 / i.mass + 1.0 / mj);
-                let f = force_with::<hertz::Tsuji, NoCohesion, NoRolling>(
-                    law, &c, predicted, &mut shear, h,
-                );
-                assert_eq!(f.tangential, Vec3::zeros());
-                force_x = f.force.x;
-            } else if let Some(end) = end {
-                break end;
-            }
-            vi += force_x / i.mass * 0.5 * h;
-            vj -= force_x / mj * 0.5 * h;
-            if overlap > 0.0 {
-                // Kinetic plus elastic energy, 2/5 k delta^5/2, at the synchronous point.
-                let total = energy(vi, vj) + 0.4 * k * overlap * overlap * overlap.sqrt();
-                energy_drift = energy_drift.max((total / energy_in - 1.0).abs());
-            }
-            before = overlap;
-        };
-        Impact {
-            restitution: (vi - vj) / v_in,
-            energy_ratio: energy(vi, vj) / energy_in,
-            energy_drift,
-            duration,
-            max_overlap,
         }
     }
 

@@ -90,6 +90,7 @@ mod tests {
             collision_resolution_steps: 30.0,
             min_impact_velocity: 0.1,
             neighbour_skin: 0.5,
+            stepping: Default::default(),
             plane: None,
         };
         let initial: Vec<ParticleInit> = positions

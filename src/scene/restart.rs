@@ -455,6 +455,7 @@ mod tests {
             collision_resolution_steps: 20.0,
             min_impact_velocity: 0.1,
             neighbour_skin: 0.5,
+            stepping: Default::default(),
             plane: None,
         };
         let d = 1e-3;

@@ -39,6 +39,7 @@ pub fn foulant_2d() -> Config {
         collision_resolution_steps: 30.0,
         min_impact_velocity: 0.1,
         neighbour_skin: 0.5,
+        stepping: Default::default(),
         plane: Some(Plane {
             normal: Vec3::z(),
             offset: 0.5 * DEPTH,

@@ -71,6 +71,24 @@ def mark_front(ax, cost, error, front, label="Pareto front"):
     ax.plot(cost[front], error[front], "o", mfc="none", mec="C3", ms=13, mew=1.5, label=label)
 
 
+def is_target(name):
+    """A setting tTOL:DELTAT: restitutionTolerance TOL instead of a step count."""
+    return name.startswith("t")
+
+
+def mark_targets(ax, names, cost, error, steps, ok):
+    """Stars at the error-target settings, labelled with the target and the steps a contact
+    picked from it."""
+    idx = [i for i, n in enumerate(names) if is_target(n) and ok[i]]
+    if not idx:
+        return
+    ax.plot(cost[idx], error[idx], "*", color="C3", ms=12, label="restitutionTolerance (target)")
+    for i in idx:
+        tol, dt = names[i][1:].split(":")[:2]
+        ax.annotate("target %s, %s (%g steps)" % (tol, dt, steps[i]), (cost[i], error[i]),
+                    textcoords="offset points", xytext=(6, -12), fontsize=7.5, color="C3")
+
+
 def mark_unstable(ax, cost, error, ok, top, label="unstable"):
     """Red crosses at the unstable settings (at `top` where their error is not finite)."""
     bad = [i for i in range(len(cost)) if not ok[i]]
