@@ -250,6 +250,10 @@ pub mod ffi {
         /// Everything the scene carries from step to step, at DEM time `time` (s), as an
         /// OpenFOAM dictionary named `object` (scene/restart.rs; doubles round-trip exactly).
         fn state_text(scene: &Scene, time: f64, object: &str) -> String;
+        /// Keeps a copy of the state at DEM time `time` (the last good step's).
+        fn keep_state(scene: &mut Scene, time: f64);
+        /// The kept state as `state_text` writes it; empty if none was kept.
+        fn kept_state_text(scene: &Scene, object: &str) -> String;
         /// Resumes from a `state_text` (after add_injector); returns its DEM time, s.
         fn restore_state(scene: &mut Scene, text: &str) -> Result<f64>;
         /// Err naming the particles that overlap each other or a wall at the start by more
@@ -775,6 +779,14 @@ pub fn particles_of(config: &Config, given: &[ParticleSettings]) -> Checked<Vec<
 
 fn state_text(scene: &Scene, time: f64, object: &str) -> String {
     scene.state_text(time, object)
+}
+
+fn keep_state(scene: &mut Scene, time: f64) {
+    scene.keep_state(time)
+}
+
+fn kept_state_text(scene: &Scene, object: &str) -> String {
+    scene.kept_state_text(object).unwrap_or_default()
 }
 
 fn restore_state(scene: &mut Scene, text: &str) -> Result<f64, String> {

@@ -109,6 +109,7 @@ impl Grid {
 pub type PairSpring = (u64, u64, Vec3);
 
 /// Verlet pair list over linked cells, with one tangential spring per pair.
+#[derive(Clone)]
 pub struct NeighbourList {
     skin: f64,
     pairs: Vec<(u32, u32)>,

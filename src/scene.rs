@@ -26,6 +26,7 @@ use crate::settings::{Config, Coupling, Formulation, ParticleInit};
 use crate::walls::{WallContact, WallMesh};
 use crate::Vec3;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 mod checks;
 mod restart;
@@ -181,6 +182,8 @@ impl Stepper {
     }
 }
 
+/// Cloned whole for the last good state ([`Scene::keep_state`]); the wall mesh is shared.
+#[derive(Clone)]
 pub struct Scene {
     config: Config,
     particles: Particles,
@@ -189,7 +192,7 @@ pub struct Scene {
     /// Laws of particle-wall contacts, indexed by the particle's material.
     wall_laws: Vec<PairLaw>,
     neighbours: NeighbourList,
-    walls: Option<WallMesh>,
+    walls: Option<Arc<WallMesh>>,
     wall_springs: Vec<WallSprings>,
     wall_touches: Vec<WallContact>,
     fluid: FluidAtParticles,
@@ -211,6 +214,9 @@ pub struct Scene {
     injectors: Vec<Injector>,
     /// Where the particles went: in the scene, left through a patch, lost.
     bookkeeping: Bookkeeping,
+    /// The state kept by [`Scene::keep_state`] (the last good step's, for the solver's
+    /// divergence guard), with its DEM time.
+    kept: Option<(Box<Scene>, f64)>,
 }
 
 /// How many times what a particle can travel in a fluid step counts as its reach in the
@@ -299,6 +305,7 @@ impl Scene {
             next_id: 0,
             injectors: Vec::new(),
             bookkeeping: Bookkeeping::new(initial.len() as u64),
+            kept: None,
         };
         for p in initial {
             scene.insert(p);
@@ -366,7 +373,7 @@ impl Scene {
         } else {
             1.0
         };
-        self.walls = Some(WallMesh::new(points.to_vec(), triangles, bin)?);
+        self.walls = Some(Arc::new(WallMesh::new(points.to_vec(), triangles, bin)?));
         self.forces_current = false;
         Ok(())
     }
@@ -826,6 +833,20 @@ impl Scene {
         Ok(())
     }
 
+    /// Keeps a copy of the whole state at DEM time `time` (s), replacing the last one: the
+    /// solver keeps each step that passed its checks, to write if a later one diverges.
+    pub fn keep_state(&mut self, time: f64) {
+        self.kept = None;
+        self.kept = Some((Box::new(self.clone()), time));
+    }
+
+    /// The kept state as [`Scene::state_text`] writes it (`None`: nothing kept).
+    pub fn kept_state_text(&self, object: &str) -> Option<String> {
+        self.kept
+            .as_ref()
+            .map(|(scene, time)| scene.state_text(*time, object))
+    }
+
     /// Removes the particles located in no cell (cell < 0: they left the mesh); returns how
     /// many. The others keep their order, their springs and the step's fluid values.
     pub fn remove_lost(&mut self) -> usize {
@@ -1057,7 +1078,7 @@ fn coupled_kick<K: ExchangeLaw, P: PressureForce, T: FluidTorque, D: Motion>(
 
 /// Force and torque sums of one thread's share of the pairs (no atomics: each thread owns
 /// its buffer; the buffers are added up afterwards).
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct ForceBuffer {
     force: Vec<Vec3>,
     torque: Vec<Vec3>,

@@ -538,9 +538,12 @@ fn past_the_courant_limit_the_residual_guard_stops_it_and_writes_the_last_good_s
         "worst cell 446 at (0.013 0.009 0.009) (at the last good step): Courant number 8.",
         "fastest particle: particles[0] (d 0.001 m)",
         "the last good state, t = 0.001, is written to 0.001/",
+        "uniform/dem/state) for a restart",
     ] {
         assert!(fatal.contains(text), "no '{text}' in\n{fatal}");
     }
+    // With the particles' state of that step (kept in memory at each good step)
+    assert!(!fatal.contains("restart from constant/demProperties"), "{fatal}");
     // The last good step restarts: its U is finite and 8 Courant numbers' worth
     let dir = root().join("target/case-runs/stress").join(case.name);
     let u = std::fs::read_to_string(dir.join("0.001/U")).unwrap();
@@ -549,6 +552,8 @@ fn past_the_courant_limit_the_residual_guard_stops_it_and_writes_the_last_good_s
         "0.001/U is not finite"
     );
     assert!(!dir.join("0.002").exists(), "the broken step was written");
+    let state = std::fs::read_to_string(dir.join("0.001/uniform/dem/state")).unwrap();
+    assert!(state.contains("\ntime 0.001;\n"), "{state}");
 }
 
 #[test]

@@ -388,6 +388,13 @@ private:
             //- Write the scene's whole state (at each write time)
             void writeState() const;
 
+            //- Write a state text to path (via path.tmp, renamed)
+            void writeStateText
+            (
+                const fileName& path,
+                const std::string& text
+            ) const;
+
 
         // Walls (demCouplingWalls.C)
 
@@ -551,6 +558,15 @@ public:
 
         //- The fastest particle (id, position, cell, speed), for a diagnosis
         string fastestParticle() const;
+
+        //- Keep the particles' state as the last good one (the solver's
+        //  divergence guard, after each step that passed its checks): a
+        //  copy in memory, nothing written
+        void keepGoodState();
+
+        //- Write the kept state to <timeName>/uniform/dem/state, the
+        //  restart file of that time; false if none was kept
+        bool writeGoodState(const word& timeName) const;
 
         //- The largest particle Courant number |Up| deltaT / V_cell^(1/3)
         //  and the particle's global id (-1 without particles)

@@ -89,19 +89,61 @@ void Foam::demCoupling::writeState() const
     {
         return;
     }
-
-    const fileName path(statePath());
-    mkDir(path.path());
     rust::String text;
     {
         fpeGuard guard;
         text = dem::state_text(*scene_, demTime_, "state");
     }
+    writeStateText(statePath(), std::string(text));
+}
+
+
+void Foam::demCoupling::keepGoodState()
+{
+    if (active_)
+    {
+        fpeGuard guard;
+        dem::keep_state(*scene_, demTime_);
+    }
+}
+
+
+bool Foam::demCoupling::writeGoodState(const word& timeName) const
+{
+    if (!active_ || !Pstream::master())
+    {
+        return false;
+    }
+    rust::String text;
+    {
+        fpeGuard guard;
+        text = dem::kept_state_text(*scene_, "state");
+    }
+    if (text.empty())
+    {
+        return false;
+    }
+    writeStateText
+    (
+        mesh_.time().path()/timeName/"uniform"/"dem"/"state",
+        std::string(text)
+    );
+    return true;
+}
+
+
+void Foam::demCoupling::writeStateText
+(
+    const fileName& path,
+    const std::string& text
+) const
+{
+    mkDir(path.path());
 
     const fileName tmp(path + ".tmp");
     {
         std::ofstream os(tmp.c_str());
-        os << std::string(text);
+        os << text;
         if (!os)
         {
             FatalErrorInFunction

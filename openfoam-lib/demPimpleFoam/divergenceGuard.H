@@ -109,7 +109,7 @@ private:
     const volVectorField& U_;
     const volScalarField& p_;
     const surfaceScalarField& phi_;
-    const demCoupling& dem_;
+    demCoupling& dem_;
 
     //- Courant-number limit with particles
     scalar maxCo_;
@@ -313,6 +313,11 @@ private:
                 writeOldTimes<volSymmTensorField>(names);
                 writeOldTimes<volTensorField>(names);
                 writeOldTimes<surfaceScalarField>(names);
+                if (dem_.writeGoodState(goodTimeName_))
+                {
+                    names.append("uniform/dem/state");
+                    demSaved = true;
+                }
                 OStringStream os;
                 os  << "the last good state, t = " << goodTimeName_
                     << ", is written to " << goodTimeName_ << "/ "
@@ -418,7 +423,7 @@ public:
             const volVectorField& U,
             const volScalarField& p,
             const surfaceScalarField& phi,
-            const demCoupling& dem
+            demCoupling& dem
         )
         :
             mesh_(mesh),
@@ -433,6 +438,7 @@ public:
             goodTimeName_(mesh.time().timeName()),
             goodTimeIndex_(mesh.time().timeIndex())
         {
+            dem_.keepGoodState();
             // Old-time levels are kept from here on (one copy of each
             // written field; GeometricField writes a _0 only from the
             // second level, so the output is unchanged)
@@ -561,6 +567,7 @@ public:
             const Time& runTime = mesh_.time();
             goodTimeName_ = runTime.timeName();
             goodTimeIndex_ = runTime.timeIndex();
+            dem_.keepGoodState();
         }
 };
 
