@@ -259,6 +259,9 @@ pub mod ffi {
         /// Err naming the particles that overlap each other or a wall at the start by more
         /// than `tolerance` times the smaller diameter (after set_walls).
         fn check_start_overlaps(scene: &Scene, tolerance: f64) -> Result<()>;
+        /// Moves the particles apart until no start overlap exceeds `tolerance` (after
+        /// set_walls); returns the log line (how many moved, how far).
+        fn relax_start_overlaps(scene: &mut Scene, tolerance: f64) -> Result<String>;
         /// The same with each particle spread over its kernel cells (voidageKernel):
         /// particle i puts weights[k] of itself into cells[k], k in offsets[i]..offsets[i+1].
         #[allow(clippy::too_many_arguments)]
@@ -791,6 +794,15 @@ fn kept_state_text(scene: &Scene, object: &str) -> String {
 
 fn restore_state(scene: &mut Scene, text: &str) -> Result<f64, String> {
     guarded("restore_state", || scene.restore_text(text))
+}
+
+fn relax_start_overlaps(scene: &mut Scene, tolerance: f64) -> Result<String, String> {
+    guarded("relax_start_overlaps", || {
+        let (moved, furthest) = scene.relax_start_overlaps(tolerance)?;
+        Ok(format!(
+            "relaxStartOverlaps: {moved} particles moved apart, the furthest by {furthest:.3e} m"
+        ))
+    })
 }
 
 fn check_start_overlaps(scene: &Scene, tolerance: f64) -> Result<(), String> {

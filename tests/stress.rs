@@ -54,6 +54,8 @@ struct Case {
     pimple: &'static str,
     /// The fluid's initial velocity, m/s.
     fluid_velocity: [f64; 3],
+    /// The start-overlap entries of constant/demProperties.
+    start_overlaps: &'static str,
 }
 
 impl Case {
@@ -75,6 +77,9 @@ impl Case {
             particles: Vec::new(),
             pimple: "",
             fluid_velocity: [0.0; 3],
+            // The deep-overlap cases start overlapping on purpose (demCoupling refuses a
+            // start beyond 0.01 of the smaller diameter otherwise)
+            start_overlaps: "startOverlapTolerance 1;",
         }
     }
 }
@@ -285,8 +290,6 @@ fn run(case: &Case) -> Run {
         )
         .unwrap();
     }
-    // startOverlapTolerance 1: the deep-overlap cases start overlapping on purpose
-    // (demCoupling refuses a start beyond 0.01 of the smaller diameter otherwise)
     write(
         &dir,
         "constant/demProperties",
@@ -295,7 +298,7 @@ fn run(case: &Case) -> Run {
             "coupling {{ dragModel {}; minVoidage {}; }}\ncollisionResolutionSteps 30;\n\
              materials {{ m {{ density {:e}; youngsModulus {:e}; poissonRatio 0.3; }} }}\n\
              wallMaterial m;\n\
-             startOverlapTolerance 1;\n\
+             {}\n\
              pairInteraction {{ restitution {}; friction 0.3; cohesionEnergyDensity 0; }}\n\
              wallInteraction {{ restitution {}; friction 0.3; cohesionEnergyDensity 0; }}\n\
              particles\n(\n{particles});",
@@ -303,6 +306,7 @@ fn run(case: &Case) -> Run {
             case.min_voidage,
             case.density,
             case.youngs_modulus,
+            case.start_overlaps,
             case.restitution,
             case.restitution
         ),
@@ -586,6 +590,40 @@ fn deep_initial_overlaps_push_apart() {
         assert_eq!(w[1].3, 0.0);
         assert!(w[1].2 < w[0].2, "KE grows without a source: {w:?}");
     }
+}
+
+#[test]
+fn deep_start_overlaps_are_relaxed_on_request_and_then_run_quietly() {
+    // 20 particles of 1 mm heaped within 0.2 mm and two 30 % into the floor, at rest, no
+    // gravity: refused by default (checkErrors), moved apart with relaxStartOverlaps.
+    let mut case = Case::new("relaxedOverlaps", 0.01, 5);
+    case.gravity = [0.0; 3];
+    case.start_overlaps = "relaxStartOverlaps yes;";
+    let d = 1e-3;
+    for k in 0..20 {
+        let k = k as f64;
+        case.particles.push(at(
+            [0.005 + 1e-5 * k, 0.005 + 1e-5 * (k % 4.0), 0.005],
+            d,
+        ));
+    }
+    case.particles.push(at([0.002, 0.0002, 0.002], d));
+    case.particles.push(at([0.008, 0.0002, 0.008], d));
+    let run = run(&case);
+    assert_eq!(run.end, End::Ran, "{}", run.fatal());
+    assert!(
+        run.log
+            .contains("DEM: relaxStartOverlaps: 22 particles moved apart"),
+        "{}",
+        run.log
+    );
+    // No overlap beyond the tolerance at the first step, and nothing shot apart: the
+    // kinetic energy is what the contacts left at 0.5 % of d release, about 1.3e-9 J each
+    // (measured: 4.0e-8 J at most, for 22 particles); the 30 % overlaps would release
+    // 3.5e-5 J each.
+    let steps = run.steps();
+    assert!(steps[0].3 <= 0.01, "{steps:?}");
+    assert!(steps.iter().all(|s| s.2 < 1e-7), "{steps:?}");
 }
 
 #[test]

@@ -73,6 +73,9 @@ Description
     startOverlapTolerance    0.01;    // optional, default 0.01: the largest
                                       // overlap (pair or wall) accepted at the
                                       // start, as a fraction of the smaller d
+    relaxStartOverlaps       no;      // optional, default no: yes moves the
+                                      // particles that overlap beyond it apart
+                                      // (and out of the walls) before the start
     materials      { glass { density 2500; youngsModulus 5e6; poissonRatio 0.45; } }
     wallMaterial   glass;
     pairInteraction { restitution 0.5; friction 0.5; cohesionEnergyDensity 0; }

@@ -498,7 +498,8 @@ void Foam::demCoupling::readSettings()
             "couplingInterval", "minImpactVelocity", "neighbourSkin",
             "multiRate", "restitutionTolerance",
             "materials", "wallMaterial", "pairInteraction", "wallInteraction",
-            "particles", "injection", "output", "startOverlapTolerance"
+            "particles", "injection", "output", "startOverlapTolerance",
+            "relaxStartOverlaps"
         }
     );
 
@@ -595,6 +596,14 @@ void Foam::demCoupling::checkStart() const
     try
     {
         fpeGuard guard;
+        // On request, overlaps are moved apart first (velocities kept)
+        if (dict.getOrDefault<bool>("relaxStartOverlaps", false))
+        {
+            Info<< "DEM: "
+                << std::string(dem::relax_start_overlaps(*scene_, tolerance))
+                    .c_str()
+                << endl;
+        }
         dem::check_start_overlaps(*scene_, tolerance);
     }
     catch (const rust::Error& e)
