@@ -296,13 +296,26 @@ fn coupling_interval_keeps_the_terminal_velocity() {
 fn ergun_bed_follows_ergun_then_carries_its_weight() {
     let (ok, text) = run_case("ergunBed", "Allrun", &["-test"]);
     assert!(ok, "ergunBed -test failed");
-    // 11.0 % (7.56 % before issue 12's second-order dashpot changed the settled packing:
-    // same voidage, lower pressure drop; cause open, README "Next"): 13 %, not 2-3x: the
+    // 9.35 % (11.0 % before issue 12's multi-rate steps, 7.56 % before its second-order
+    // dashpot: each settles another packing of about the same voidage; the wall ring's looser
+    // packing explains about 2 points; the rest is open, README "Next"): 13 %, not 2-3x: the
     // error is the model's (cell-centre voidage on cells of about 3 d), much the same at
-    // every resolution setting (7.5-11.4 % before, ergunBed/sweep.dat), and Ergun's
-    // correlation is itself good to about 10 % (check.py)
+    // every resolution setting of ergunBed/sweep.dat from 10 steps a contact (9.2-11.6 %),
+    // and Ergun's correlation is itself good to about 10 % (check.py)
     let below = figure(&text, "below U_mf: largest error");
     within(below, 13.0, "below U_mf, pressure drop from Ergun, %");
+    // Against Ergun on the core and the ring columns as parallel channels: 7.7 % (7.5-9.7 %
+    // over ./sweep): the channelling along the wall is under 2 points of the error
+    let channels = figure(&text, "parallel channels: largest error");
+    within(
+        channels,
+        12.0,
+        "below U_mf, from Ergun on core and ring columns, %",
+    );
+    assert!(
+        channels < below,
+        "the looser ring carries more flow: {channels} vs {below}"
+    );
     // 1.9 % (0.03 % before): 3 %, not 2-3x: the resolution settings give 0.03-2.2 % and the
     // full bed 1.5 % (the noise of the fluidised bed averaged over the step)
     let above = figure(&text, "above U_mf: largest error");

@@ -547,7 +547,10 @@ fn past_the_courant_limit_the_residual_guard_stops_it_and_writes_the_last_good_s
         assert!(fatal.contains(text), "no '{text}' in\n{fatal}");
     }
     // With the particles' state of that step (kept in memory at each good step)
-    assert!(!fatal.contains("restart from constant/demProperties"), "{fatal}");
+    assert!(
+        !fatal.contains("restart from constant/demProperties"),
+        "{fatal}"
+    );
     // The last good step restarts: its U is finite and 8 Courant numbers' worth
     let dir = root().join("target/case-runs/stress").join(case.name);
     let u = std::fs::read_to_string(dir.join("0.001/U")).unwrap();
@@ -602,10 +605,8 @@ fn deep_start_overlaps_are_relaxed_on_request_and_then_run_quietly() {
     let d = 1e-3;
     for k in 0..20 {
         let k = k as f64;
-        case.particles.push(at(
-            [0.005 + 1e-5 * k, 0.005 + 1e-5 * (k % 4.0), 0.005],
-            d,
-        ));
+        case.particles
+            .push(at([0.005 + 1e-5 * k, 0.005 + 1e-5 * (k % 4.0), 0.005], d));
     }
     case.particles.push(at([0.002, 0.0002, 0.002], d));
     case.particles.push(at([0.008, 0.0002, 0.008], d));
@@ -807,15 +808,13 @@ fn a_deep_wall_overlap_pushes_the_particle_back_in() {
 }
 
 #[test]
-#[ignore = "DEM (src/walls.rs or src/scene.rs): a 1 mm particle resting exactly over a vertex \
-            of the triangulated floor, with a second particle anywhere in the box, reaches 2.2x \
-            the static Hertz overlap and is kicked to 6.6 cm/s (KE 2.8e-9 J); alone, or 1 nm \
-            off the vertex, it rests as on a face (1.3-1.5x, KE 1e-12 J): a wall contact missed \
-            at the vertex in some sub-steps? (bridge request 3 of openfoam-lib/README.md is the \
-            same spot); issue 14 item 6"]
 fn a_particle_over_a_wall_vertex_rests_at_the_hertz_overlap() {
     // As particles_at_edges_and_corners_rest_on_the_wall, one particle with its centre
-    // exactly over a vertex of the floor's faces (2 mm cells), one over a face.
+    // exactly over a vertex of the floor's faces (2 mm cells), so on a mesh edge, one over
+    // a face. It was kicked (2.2x the static overlap, KE 2.8e-9 J): on the edge the cell
+    // test said "outside" for every cell round it and the octree picked one by round-off
+    // each step, the voidage jumping between cells; a point on its cell's boundary now
+    // stays in that cell (demCoupling::findCell).
     let mut case = Case::new("overWallVertex", 0.01, 5);
     let d = 1e-3;
     case.particles = vec![
@@ -829,11 +828,11 @@ fn a_particle_over_a_wall_vertex_rests_at_the_hertz_overlap() {
     let static_overlap = (3.0 * weight / (4.0 * e_star * (d / 2.0).sqrt())).powf(2.0 / 3.0) / d;
     let overlap = max_overlap(&run);
     println!("overWallVertex: overlap/d {overlap:e}, static {static_overlap:e}");
-    // the vertex particle alone: 1.33 times the static overlap, the face one 1.47; these
-    // two: 2.2 times
+    // measured 1.47 times the static overlap (the vertex particle alone: 1.33, the face one
+    // 1.47; 2.2 before the fix)
     assert!(overlap > 1.2 * static_overlap && overlap < 1.84 * static_overlap);
     assert_eq!(run.steps().last().unwrap().0, 2);
-    // measured 1.05e-12 J for two particles on faces (3 & 7 mm), 2.8e-9 J here
+    // measured 1.05e-12 J, as for two particles on faces (3 & 7 mm); 2.8e-9 J before the fix
     let ke = run.steps().iter().map(|s| s.2).fold(0.0, f64::max);
     assert!(ke < 3e-12, "KE {ke:e} J: kicked");
 }

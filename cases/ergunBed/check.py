@@ -39,10 +39,12 @@ from demcase.references import ergun, ergun_velocity  # noqa: E402
 
 TUTORIAL_EPS = 0.451335
 TUTORIAL_L = 0.0156
-# The measured figures (tests/cases.rs has the same limits): below U_mf 11.0 % from Ergun
-# (short variant, Allrun -test; 7.56 % before the second-order dashpot of issue 12 settled
-# the bed into a packing of the same voidage but a lower pressure drop: cause open, README
-# "Next"), above U_mf 1.9 % from the bed weight (0.03 % before; the full bed 1.5 %).
+# The measured figures (tests/cases.rs has the same limits): below U_mf 9.35 % from Ergun
+# (short variant, Allrun -test, with multi-rate steps; 11.0 % before them, 7.56 % before the
+# second-order dashpot of issue 12: each code settles another packing of about the same
+# voidage; ./sweep's settings give 9.2-11.6 %; the looser ring of cell columns along the wall
+# accounts for about 2 points of it, the parallel-channel line; the rest is open, README
+# "Next"), above U_mf 2.1 % from the bed weight (0.03-2.9 % over ./sweep; the full bed 1.5 %).
 # Wider than 2-3 times the figures, because:
 # below U_mf 13 %, 1.2 times the figure: the error is the model's (the cell-centre voidage
 # on cells of about 3 d), not noise, much the same at every resolution setting of ./sweep
@@ -96,6 +98,40 @@ def bed(z, r, area, d):
     return top, bulk, mid, phi
 
 
+def zone_ergun(U, zones, L, d, mu, rho):
+    """Ergun over the bed as parallel channels, one per zone of (area, voidage): the same
+    pressure gradient G = dp/L through each, the zones' superficial flows adding up to U
+    times the total area (exact for a bed uniform in z whose flow has no cross-flow: the
+    fluid of an unresolved CFD-DEM sees each cell column's voidage, and a looser ring of
+    columns along the wall carries more of the flow). Returns dp, Pa."""
+    from scipy.optimize import brentq
+    area = sum(a for a, _ in zones)
+
+    def flow(G):
+        total = 0.0
+        for a, eps in zones:
+            # G = A u + B u^2 for each zone's superficial u
+            A = 150 * mu * (1 - eps) ** 2 / (eps ** 3 * d * d)
+            B = 1.75 * rho * (1 - eps) / (eps ** 3 * d)
+            total += a * (-A + math.sqrt(A * A + 4 * B * G)) / (2 * B)
+        return total - U * area
+
+    G_uniform = ergun(U, sum(a * e for a, e in zones) / area, 1.0, d, mu, rho)
+    return L * brentq(flow, 1e-6 * G_uniform, 1e3 * G_uniform)
+
+
+def zones_of(x, dia, half, area, L):
+    """The voidage of the bed's core columns (|x|, |y| < half) and ring columns (the rest of
+    the cross-section `area`) over the height L, the solid counted by centre as the solver's
+    cell-centre voidage counts it, all of it as in the bed's mean voidage: [(area, eps)]."""
+    vp = math.pi / 6 * dia ** 3
+    core = (np.abs(x[:, 0]) < half) & (np.abs(x[:, 1]) < half)
+    ring = ~core
+    a_core = 4 * half * half
+    a_ring = area - a_core
+    return [(a_core, 1 - vp[core].sum() / (a_core * L)), (a_ring, 1 - vp[ring].sum() / (a_ring * L))]
+
+
 def steps_of(case):
     """settleTime and the (U, start, end) of each inlet step, from system/caseParameters."""
     text = foam.case_file(case, "system", "caseParameters")
@@ -146,6 +182,12 @@ def main():
     eps = 1 - vs / (area * L)
     weight = vs * (rho_p - rho) * g / area
     umf = ergun_velocity(weight, eps, L, d, mu, rho)
+    half = foam.scalar(foam.case_file(case, "system", "caseParameters"), "coreHalfSide",
+                       "system/caseParameters")
+    zones = zones_of(x, dia, half, area, L)
+    print("ergunBed: voidage of the core columns %.4f, of the ring columns along the wall %.4f "
+          "(solid by centre, as the solver's cell voidage; the mean %.4f)"
+          % (zones[0][1], zones[1][1], eps))
     umf_viscous = d * d * (rho_p - rho) * g / (150 * mu) * eps ** 3 / (1 - eps)
     dat = os.path.join(case, "postProcessing", "dem", "0", "dem.dat")
     ke = foam.time_series(dat) if os.path.exists(dat) else None
@@ -183,6 +225,7 @@ def main():
     print("%-9s %10s %10s %10s %9s %10s   %s" % ("U m/s", "dp Pa", "probes Pa", "ref Pa",
                                                 "error %", "tutorial", "judged against"))
     worst = {"Ergun": 0.0, "bed weight": 0.0}
+    worst_zones = 0.0
     status = 0
     rows = []
     for u, t0, t1 in steps:
@@ -196,6 +239,10 @@ def main():
             kind, ref = "none (within 10 % of U_mf)", min(ergun(u, eps, L, d, mu, rho), weight)
         elif u < umf:
             kind, ref = "Ergun", ergun(u, eps, L, d, mu, rho)
+            by_zone = zone_ergun(u, zones, L, d, mu, rho)
+            worst_zones = max(worst_zones, abs(measured - by_zone) / by_zone)
+            print("%-9g %10.2f %10s %10.2f %+8.2f %% %10s   Ergun on core and ring as parallel "
+                  "channels" % (u, measured, "", by_zone, 100 * (measured - by_zone) / by_zone, ""))
         else:
             kind, ref = "bed weight", weight
         error = (measured - ref) / ref
@@ -217,6 +264,8 @@ def main():
         else:
             print("ergunBed: no step %s" % where)
             status = 1
+    print("ergunBed: below U_mf against Ergun on the core and ring columns as parallel "
+          "channels: largest error %.2f %%" % (100 * worst_zones))
     print("ergunBed check: %s" % ("PASS" if status == 0 else "FAIL"))
 
     plot(case, rows, t, dp, (eps, L, d, mu, rho), weight, umf, steps, mid, phi, bulk, L)

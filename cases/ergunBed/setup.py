@@ -237,6 +237,8 @@ def parameters(v, variant):
 // inlet velocity in steps: (U m/s, from s, to s) (read by check.py)
 settleTime      %g;
 endTime         %.6g;
+// The O-grid's square core, half its side, m: the core and ring cell columns (check.py)
+coreHalfSide    %g;
 writeInterval   %g;
 inletSteps
 (
@@ -255,7 +257,7 @@ probeLocations
     (1e-4 1e-4 1e-4)
     (1e-4 1e-4 %.6g)
 );
-""" % (v["settle"], t, v["write"], "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
+""" % (v["settle"], t, v["half"] * v["R"], v["write"], "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
        us, H - 0.0024)
     write("system/caseParameters", "system", variant, body)
     return t

@@ -61,16 +61,43 @@ bool Foam::demCoupling::readProperties()
 }
 
 
+bool Foam::demCoupling::onCellBoundary
+(
+    const point& p,
+    const label celli
+) const
+{
+    // Inside or on every face plane, within 1e-9 of the cell's size
+    const scalar tol = 1e-9*cbrt(mesh_.cellVolumes()[celli]);
+    const labelList& owner = mesh_.faceOwner();
+    for (const label facei : mesh_.cells()[celli])
+    {
+        const vector& Sf = mesh_.faceAreas()[facei];
+        const vector outward = (owner[facei] == celli ? Sf : -Sf)/mag(Sf);
+        if (((p - mesh_.faceCentres()[facei]) & outward) > tol)
+        {
+            return false;
+        }
+    }
+    return true;
+}
+
+
 Foam::label Foam::demCoupling::findCell
 (
     const point& p,
     const label hint
 ) const
 {
-    // Previous cell, then its face neighbours, then the mesh's octree
+    // Previous cell, then its face neighbours, then the mesh's octree. A
+    // point on the previous cell's boundary (within round-off of a face plane,
+    // e.g. a particle placed on a mesh edge) stays in it: the tet test can
+    // answer "outside" there for every cell around, and the octree then picks
+    // one of them by the round-off of each step, the voidage jumping between
+    // cells (and ddt(voidage) with it)
     if (hint >= 0)
     {
-        if (mesh_.pointInCell(p, hint))
+        if (mesh_.pointInCell(p, hint) || onCellBoundary(p, hint))
         {
             return hint;
         }

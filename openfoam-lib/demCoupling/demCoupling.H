@@ -411,6 +411,9 @@ private:
             //  (couplingInterval)
             bool due(scalar& Dt, scalar& tEnd) const;
 
+            //- p within round-off of celli's face planes (a convex cell)
+            bool onCellBoundary(const point& p, const label celli) const;
+
             //- The cell holding p, starting from hint (may be -1); -1 outside
             label findCell(const point& p, const label hint) const;
 

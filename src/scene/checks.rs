@@ -28,7 +28,11 @@ impl Scene {
         // Two centres at one point: apart along a fixed direction (in the plane).
         let apart = normal.map_or(Vec3::x(), |n| {
             let t = n.cross(&Vec3::x());
-            if t.norm() > 0.5 { t.normalize() } else { n.cross(&Vec3::y()).normalize() }
+            if t.norm() > 0.5 {
+                t.normalize()
+            } else {
+                n.cross(&Vec3::y()).normalize()
+            }
         });
         let target = 0.5 * tolerance;
         let mut touches = Vec::new();
@@ -47,7 +51,11 @@ impl Scene {
                 if push <= 0.0 {
                     continue;
                 }
-                let n = if dist > 1e-12 * d_min { offset / dist } else { apart };
+                let n = if dist > 1e-12 * d_min {
+                    offset / dist
+                } else {
+                    apart
+                };
                 let share = p.mass[j] / (p.mass[i] + p.mass[j]);
                 p.x[i] += in_plane(n * (push * share));
                 p.x[j] -= in_plane(n * (push * (1.0 - share)));
@@ -220,10 +228,17 @@ mod tests {
         let (moved, furthest) = s.relax_start_overlaps(0.01).unwrap();
         assert_eq!(moved, 3);
         // Each of the pair half a diameter less half the tolerance's overlap.
-        assert!((furthest - 0.5 * (1e-3 - 0.005e-3)).abs() < 1e-12, "{furthest}");
+        assert!(
+            (furthest - 0.5 * (1e-3 - 0.005e-3)).abs() < 1e-12,
+            "{furthest}"
+        );
         assert!(s.check_start_overlaps(0.01).is_ok());
         let p = s.particles();
-        assert!((p.x[2].z - (0.5e-3 - 0.005e-3)).abs() < 1e-12, "{}", p.x[2].z);
+        assert!(
+            (p.x[2].z - (0.5e-3 - 0.005e-3)).abs() < 1e-12,
+            "{}",
+            p.x[2].z
+        );
         assert_eq!(p.x[3], Vec3::new(-4e-3, 0.0, 0.5e-3 - 0.5e-6));
         assert!(p.v.iter().all(|v| *v == Vec3::zeros()));
         // A heap in one spot: relaxed too, overlaps checked.
