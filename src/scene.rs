@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use std::sync::Arc;
 
 mod checks;
+mod energy;
 mod restart;
 
 /// The largest number of wall features one sphere touches at once that keep their history
@@ -520,6 +521,7 @@ impl Scene {
         if n == 0 {
             return Ok(StepReport::default());
         }
+        let energy = self.energy_start();
         // Multi-rate: the particles in reach of a contact take the fine steps, the others
         // one step of the whole fluid step, after them (nothing of theirs can be reached).
         let split = self.split_by_reach(dt);
@@ -587,6 +589,7 @@ impl Scene {
             self.kick(0.5 * dt, free);
         }
         self.check_finite()?;
+        self.check_energy(&energy, dt)?;
         let mut report = stats.report(n, substeps as usize, self.particles.kinetic_energy());
         report.fine_particles = match (free, mixed) {
             (true, _) => 0,
@@ -951,6 +954,11 @@ impl Scene {
     /// The pairs (i, j), i < j, of particles that overlap now, from a hash grid of cells
     /// 2 r_max wide (independent of the neighbour list, which may be stale between steps).
     pub fn touching_pairs(&self) -> Vec<(u32, u32)> {
+        self.touching_pairs_at(&self.particles.x)
+    }
+
+    /// [`Scene::touching_pairs`] with the particles at the positions `x`.
+    fn touching_pairs_at(&self, x: &[Vec3]) -> Vec<(u32, u32)> {
         let p = &self.particles;
         let n = p.len();
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
@@ -968,11 +976,11 @@ impl Scene {
         };
         let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> =
             std::collections::HashMap::new();
-        for (i, x) in p.x.iter().enumerate() {
-            grid.entry(key(x)).or_default().push(i as u32);
+        for (i, xi) in x.iter().enumerate() {
+            grid.entry(key(xi)).or_default().push(i as u32);
         }
         for i in 0..n {
-            let c = key(&p.x[i]);
+            let c = key(&x[i]);
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
@@ -985,7 +993,7 @@ impl Scene {
                                 continue;
                             }
                             let reach = p.radius[i] + p.radius[j];
-                            if (p.x[i] - p.x[j]).norm_squared() < reach * reach {
+                            if (x[i] - x[j]).norm_squared() < reach * reach {
                                 pairs.push((i as u32, j as u32));
                             }
                         }
@@ -1326,7 +1334,7 @@ mod tests {
         poisson_ratio: 0.45,
     };
 
-    fn interaction(chi: f64, mu_r: f64) -> Interaction {
+    pub(super) fn interaction(chi: f64, mu_r: f64) -> Interaction {
         Interaction {
             restitution: 0.5,
             friction: 0.4,
@@ -1335,7 +1343,7 @@ mod tests {
         }
     }
 
-    fn config(gravity: Vec3, pair: Interaction, wall: Interaction) -> Config {
+    pub(super) fn config(gravity: Vec3, pair: Interaction, wall: Interaction) -> Config {
         Config {
             material_names: vec!["glass".into()],
             materials: vec![GLASS],
@@ -1352,7 +1360,7 @@ mod tests {
         }
     }
 
-    fn ball(x: Vec3, v: Vec3, omega: Vec3, d: f64) -> ParticleInit {
+    pub(super) fn ball(x: Vec3, v: Vec3, omega: Vec3, d: f64) -> ParticleInit {
         ParticleInit {
             position: x,
             velocity: v,
@@ -1362,7 +1370,7 @@ mod tests {
         }
     }
 
-    const DRY: FluidSample = FluidSample {
+    pub(super) const DRY: FluidSample = FluidSample {
         velocity: &[],
         half_vorticity: &[],
         pressure_gradient: &[],
