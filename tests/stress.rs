@@ -564,6 +564,46 @@ fn past_the_courant_limit_the_residual_guard_stops_it_and_writes_the_last_good_s
 }
 
 #[test]
+fn an_unresolved_pair_contact_stops_on_its_energy_and_writes_the_last_good_step() {
+    // Two 1 mm beads head on at 1 m/s each, 0.5 mm apart, one DEM step a contact time
+    // (collisionResolutionSteps 1): they touch in the third fluid step, and in the fourth
+    // the contact sends them apart with 3 times their energy (measured 7.8e-6 J from
+    // 2.6e-6 J).
+    let mut case = Case::new("unresolvedPair", 0.01, 5);
+    case.gravity = [0.0; 3];
+    case.drag = "none";
+    case.start_overlaps = "collisionResolutionSteps 1;";
+    let d = 1e-3;
+    case.particles = vec![
+        Particle {
+            x: [0.005 - 0.75 * d, 0.005, 0.005],
+            v: [1.0, 0.0, 0.0],
+            d,
+        },
+        Particle {
+            x: [0.005 + 0.75 * d, 0.005, 0.005],
+            v: [-1.0, 0.0, 0.0],
+            d,
+        },
+    ];
+    let run = run(&case);
+    assert_eq!(run.end, End::Stopped, "{}", run.log);
+    let fatal = run.fatal();
+    for text in [
+        "t = 0.0004 s: the DEM's energy grows without a source",
+        "raise collisionResolutionSteps",
+        "the last good state, t = 0.0003, is written to 0.0003/",
+        "uniform/dem/state) for a restart",
+    ] {
+        assert!(fatal.contains(text), "no '{text}' in\n{fatal}");
+    }
+    let dir = root().join("target/case-runs/stress").join(case.name);
+    let state = std::fs::read_to_string(dir.join("0.0003/uniform/dem/state")).unwrap();
+    assert!(state.contains("\ntime 0.0003"), "{state}");
+    assert!(dir.join("0.0003/U").exists() && !dir.join("0.0004").exists());
+}
+
+#[test]
 fn deep_initial_overlaps_push_apart() {
     // Two 1 mm particles overlapping by 30 % of d, at rest, no gravity: they fly apart
     // with part of the Hertz energy (8/15) E* sqrt(R*) delta^(5/2).

@@ -270,8 +270,11 @@ dem::StepReport Foam::demCoupling::advance(const scalar Dt)
     }
     catch (const rust::Error& e)
     {
+        const std::string saved(saveLastGood_ ? saveLastGood_() : "");
         FatalErrorInFunction
-            << e.what() << exit(FatalError);
+            << "t = " << mesh_.time().timeName() << " s: " << e.what()
+            << (saved.empty() ? "" : "\n    ") << saved.c_str()
+            << exit(FatalError);
     }
     return r;
 }

@@ -149,6 +149,7 @@ SourceFiles
 #include "FixedList.H"
 #include "boundBox.H"
 
+#include <functional>
 #include <cstdint>
 #include <vector>
 
@@ -200,6 +201,9 @@ private:
         autoPtr<IOdictionary> dict_;
 
         //- The Rust scene (owned; released in the destructor)
+        //- Writes the last good state when the DEM stops a step (onFailure)
+        std::function<std::string()> saveLastGood_;
+
         dem::Scene* scene_;
 
         //- Particles are present: locate, interpolate, evolve, write
@@ -564,6 +568,14 @@ public:
 
         //- The fastest particle (id, position, cell, speed), for a diagnosis
         string fastestParticle() const;
+
+        //- What to call when the DEM stops a step, before the FatalError:
+        //  the solver's divergence guard writes the last good state and
+        //  says where (its text ends the message)
+        void onFailure(const std::function<std::string()>& saveLastGood)
+        {
+            saveLastGood_ = saveLastGood;
+        }
 
         //- Keep the particles' state as the last good one (the solver's
         //  divergence guard, after each step that passed its checks): a

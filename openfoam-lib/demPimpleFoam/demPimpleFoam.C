@@ -123,6 +123,7 @@ int main(int argc, char *argv[])
 
     // Stops a diverging run with a diagnosis, not a floating-point trap
     divergenceGuard guard(mesh, pimple, U, p, phi, dem);
+    dem.onFailure([&guard]() { return std::string(guard.saveLastGood()); });
 
     // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 

@@ -271,20 +271,13 @@ private:
             }
         }
 
-        //- Write the last good state and stop
-        void trip
-        (
-            const string& cause,
-            const label celli,
-            const bool nonFinite,
-            const bool courant = false
-        ) const
+public:
+
+        //- Write the last good state (unless it is on disk already) and
+        //  say where it is, for a diagnosis (also when the DEM stops a step)
+        string saveLastGood() const
         {
             const Time& runTime = mesh_.time();
-
-            scalar CoMax = 0;
-            worstCell(CoMax);
-
             // The last good state: not the start time's folder (the case's
             // own input) nor a folder runTime.write() wrote already
             string saved;
@@ -332,6 +325,28 @@ private:
                     " (the DEM's state is kept at write times only: restart"
                     " from the last write time to resume them)";
             }
+
+            return saved;
+        }
+
+
+private:
+
+        //- Write the last good state and stop
+        void trip
+        (
+            const string& cause,
+            const label celli,
+            const bool nonFinite,
+            const bool courant = false
+        ) const
+        {
+            const Time& runTime = mesh_.time();
+
+            scalar CoMax = 0;
+            worstCell(CoMax);
+
+            const string saved(saveLastGood());
 
             // The worst cell: the cell of the largest Courant number, of
             // this step if its fluxes are finite, else of the last good one
