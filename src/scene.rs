@@ -725,12 +725,16 @@ impl Scene {
         if fine.iter().all(|&f| f) {
             return Split::of(&fine);
         }
-        // No pair left out: a fresh list, or a search out to what two can travel.
-        let mut wide = None;
+        // No pair left out: a fresh list (rebuilt once), or a search out to what two can
+        // travel.
+        let (mut wide, mut fresh) = (None, false);
         let mut fresh_pairs = |scene: &mut Scene, reach: f64| -> Vec<(u32, u32)> {
             if reach < scene.neighbours.skin() {
-                scene.neighbours.invalidate();
-                scene.update_neighbours();
+                if !fresh {
+                    scene.neighbours.invalidate();
+                    scene.update_neighbours();
+                    fresh = true;
+                }
                 scene.neighbours.pairs().to_vec()
             } else {
                 let p = &scene.particles;
