@@ -316,6 +316,17 @@ fn ergun_bed_follows_ergun_then_carries_its_weight() {
         channels < below,
         "the looser ring carries more flow: {channels} vs {below}"
     );
+    // The cause, isolated: between two probes inside the bed (the second and the
+    // last-but-one cell layer below the surface band), against Ergun on that slab's own
+    // voidage, 2.34 % (-1.0 % at the other step): the drag and the pressure coupling hold
+    // Ergun within 5 %; the bed's surface layer (README: its pressure drop lost to the
+    // face interpolation) and the wall ring make the bed-wide figure low
+    let interior = figure(&text, "Ergun on their slab: largest error");
+    within(
+        interior,
+        5.0,
+        "below U_mf, the bed's interior from Ergun, %",
+    );
     // 1.9 % (0.03 % before): 3 %, not 2-3x: the resolution settings give 0.03-2.2 % and the
     // full bed 1.5 % (the noise of the fluidised bed averaged over the step)
     let above = figure(&text, "above U_mf: largest error");

@@ -43,8 +43,10 @@ TUTORIAL_L = 0.0156
 # (short variant, Allrun -test, with multi-rate steps; 11.0 % before them, 7.56 % before the
 # second-order dashpot of issue 12: each code settles another packing of about the same
 # voidage; ./sweep's settings give 9.2-11.6 %; the looser ring of cell columns along the wall
-# accounts for about 2 points of it, the parallel-channel line; the rest is open, README
-# "Next"), above U_mf 2.1 % from the bed weight (0.03-2.9 % over ./sweep; the full bed 1.5 %).
+# accounts for about 2 points of it, the parallel-channel line; between two probes inside
+# the bed, against Ergun on that slab's voidage, the error is 2.34 %: the bed's surface layer
+# (README) makes most of the rest), above U_mf 2.1 % from the bed weight (0.03-2.9 % over
+# ./sweep; the full bed 1.5 %).
 # Wider than 2-3 times the figures, because:
 # below U_mf 13 %, 1.2 times the figure: the error is the model's (the cell-centre voidage
 # on cells of about 3 d), not noise, much the same at every resolution setting of ./sweep
@@ -185,6 +187,15 @@ def main():
     half = foam.scalar(foam.case_file(case, "system", "caseParameters"), "coreHalfSide",
                        "system/caseParameters")
     zones = zones_of(x, dia, half, area, L)
+    # The bed's interior, between two probes away from the inlet and the surface: the
+    # voidage of that slab (exact sphere slices), against the pressure difference there
+    params = foam.case_file(case, "system", "caseParameters")
+    za, zb = [float(v) for v in re.search(r"interiorProbes\s*\(([^)]*)\)", params).group(1).split()]
+    edges, slab_phi = solid_profile(x[:, 2], 0.5 * dia, area, 0.02 * d)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    eps_interior = 1 - slab_phi[(centres > za) & (centres < zb)].mean()
+    print("ergunBed: interior probes at z = %.2f and %.2f mm, voidage between them %.4f"
+          % (1e3 * za, 1e3 * zb, eps_interior))
     print("ergunBed: voidage of the core columns %.4f, of the ring columns along the wall %.4f "
           "(solid by centre, as the solver's cell voidage; the mean %.4f)"
           % (zones[0][1], zones[1][1], eps))
@@ -220,12 +231,14 @@ def main():
     t = pin[:, 0]
     dp = (pin[:, 1] - pout[:, 1]) * rho
     dp_probes = (probes[:, 1] - probes[:, -1]) * rho
+    dp_interior = (probes[:, 2] - probes[:, 3]) * rho
 
     print()
     print("%-9s %10s %10s %10s %9s %10s   %s" % ("U m/s", "dp Pa", "probes Pa", "ref Pa",
                                                 "error %", "tutorial", "judged against"))
     worst = {"Ergun": 0.0, "bed weight": 0.0}
     worst_zones = 0.0
+    worst_interior = 0.0
     status = 0
     rows = []
     for u, t0, t1 in steps:
@@ -240,6 +253,11 @@ def main():
         elif u < umf:
             kind, ref = "Ergun", ergun(u, eps, L, d, mu, rho)
             by_zone = zone_ergun(u, zones, L, d, mu, rho)
+            inner = dp_interior[(probes[:, 0] > 0.5 * (t0 + t1)) & (probes[:, 0] <= t1 + 1e-12)].mean()
+            inner_ref = ergun(u, eps_interior, zb - za, d, mu, rho)
+            worst_interior = max(worst_interior, abs(inner - inner_ref) / inner_ref)
+            print("%-9g %10.2f %10s %10.2f %+8.2f %% %10s   Ergun between the interior probes"
+                  % (u, inner, "", inner_ref, 100 * (inner - inner_ref) / inner_ref, ""))
             worst_zones = max(worst_zones, abs(measured - by_zone) / by_zone)
             print("%-9g %10.2f %10s %10.2f %+8.2f %% %10s   Ergun on core and ring as parallel "
                   "channels" % (u, measured, "", by_zone, 100 * (measured - by_zone) / by_zone, ""))
@@ -266,6 +284,8 @@ def main():
             status = 1
     print("ergunBed: below U_mf against Ergun on the core and ring columns as parallel "
           "channels: largest error %.2f %%" % (100 * worst_zones))
+    print("ergunBed: below U_mf between the interior probes against Ergun on their slab: "
+          "largest error %.2f %%" % (100 * worst_interior))
     print("ergunBed check: %s" % ("PASS" if status == 0 else "FAIL"))
 
     plot(case, rows, t, dp, (eps, L, d, mu, rho), weight, umf, steps, mid, phi, bulk, L)

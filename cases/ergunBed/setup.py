@@ -219,6 +219,17 @@ particles
     return len(layer), layers, top
 
 
+def interior_probes(v):
+    """Two cell-centre heights inside the bed, away from the inlet and the surface: the
+    centres of the second and the last-but-one layer below the surface band (the probes are
+    cell values, so the pressure there is that of those heights)."""
+    facets = 4 * v["core"]
+    area = 0.5 * facets * v["R"] ** 2 * math.sin(2 * math.pi / facets)
+    z0, z1, n = z_segments(v, area)[0][0]
+    h = (z1 - z0) / n
+    return z0 + 1.5 * h, z0 + (n - 1.5) * h
+
+
 def parameters(v, variant):
     t = v["settle"]
     steps = []
@@ -239,6 +250,8 @@ settleTime      %g;
 endTime         %.6g;
 // The O-grid's square core, half its side, m: the core and ring cell columns (check.py)
 coreHalfSide    %g;
+// The heights of the two interior probes (the second and third of probeLocations), m
+interiorProbes  (%.6g %.6g);
 writeInterval   %g;
 inletSteps
 (
@@ -256,9 +269,11 @@ probeLocations
 (
     (1e-4 1e-4 1e-4)
     (1e-4 1e-4 %.6g)
+    (1e-4 1e-4 %.6g)
+    (1e-4 1e-4 %.6g)
 );
-""" % (v["settle"], t, v["half"] * v["R"], v["write"], "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
-       us, H - 0.0024)
+""" % (v["settle"], t, v["half"] * v["R"], *interior_probes(v), v["write"], "\n".join("    (%g %.6g %.6g)" % (u, t0, t1) for t0, t1, u in steps),
+       us, *interior_probes(v), H - 0.0024)
     write("system/caseParameters", "system", variant, body)
     return t
 
