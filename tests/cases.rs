@@ -423,7 +423,7 @@ fn fouling_cell_particles_leave_by_open_patches_never_through_a_wall() {
         (5.0..=12.0).contains(&right),
         "{right} left by the right plane"
     );
-    assert!(text.contains("PASS  throughWall: particle"));
+    assert!(text.contains("PASS  throughWall: t = ") && text.contains("s: particle 0 (diameter"));
     assert!(text.contains("PASS  badInjection: injection/top/rate = -1"));
 }
 
