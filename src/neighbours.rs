@@ -212,6 +212,21 @@ impl NeighbourList {
         &self.pairs
     }
 
+    /// The gap (m) below which every pair of particles at `x` is in the list: the skin less
+    /// twice the farthest any particle moved since the build (0 when the list is not of
+    /// these particles).
+    pub fn covered_gap(&self, x: &[Vec3], ids: &[u64]) -> f64 {
+        if !self.valid || self.reference.len() != x.len() || self.built_ids != ids {
+            return 0.0;
+        }
+        let moved = x
+            .iter()
+            .zip(&self.reference)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).norm_squared()))
+            .sqrt();
+        (self.skin - 2.0 * moved).max(0.0)
+    }
+
     pub fn pairs_and_history_mut(&mut self) -> (&[(u32, u32)], &mut [Vec3]) {
         (&self.pairs, &mut self.history)
     }
@@ -551,6 +566,35 @@ mod tests {
             }
         }
         pairs
+    }
+
+    proptest! {
+        /// After the particles move (up to about half the skin), every pair whose gap is
+        /// below `covered_gap` is in the list.
+        #[test]
+        fn pairs_within_the_covered_gap_are_listed(
+            seed in prop::collection::vec((0.0f64..10.0, 0.0f64..10.0, 0.0f64..10.0, 0.3f64..0.7), 20..60),
+            shift in prop::collection::vec((-0.24f64..0.24, -0.24f64..0.24, -0.24f64..0.24), 60),
+        ) {
+            let skin = 0.8 * MM;
+            let x0: Vec<Vec3> = seed.iter().map(|s| Vec3::new(s.0, s.1, s.2) * MM).collect();
+            let radius: Vec<f64> = seed.iter().map(|s| s.3 * MM).collect();
+            let ids: Vec<u64> = (0..x0.len() as u64).collect();
+            let mut list = NeighbourList::new(skin);
+            list.update(&x0, &radius, &ids);
+            let x: Vec<Vec3> = x0
+                .iter()
+                .zip(&shift)
+                .map(|(p, s)| p + Vec3::new(s.0, s.1, s.2) * (0.5 * skin / 0.42))
+                .collect();
+            // (rebuilt if one moved past half the skin: then the whole skin is covered)
+            list.update(&x, &radius, &ids);
+            let covered = list.covered_gap(&x, &ids);
+            let listed = sorted(list.pairs());
+            for (i, j) in brute_force(&x, &radius, covered) {
+                prop_assert!(listed.binary_search(&(i, j)).is_ok(), "({i}, {j}) within {covered} not listed");
+            }
+        }
     }
 
     fn sorted(pairs: &[(u32, u32)]) -> Vec<(u32, u32)> {

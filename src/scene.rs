@@ -703,33 +703,36 @@ impl Scene {
             return Split::of(&vec![true; n]);
         }
         let mut fine = vec![false; n];
-        let mark = |pairs: &[(u32, u32)],
-                    p: &Particles,
-                    reach: &dyn Fn(usize) -> f64,
-                    fine: &mut [bool]| {
+        // A pair marks both of its particles; one whose two are marked already costs no
+        // distance (most of a bed's), and none costs a root.
+        let mark = |pairs: &[(u32, u32)], p: &Particles, travel: &[f64], fine: &mut [bool]| {
             for &(i, j) in pairs {
                 let (i, j) = (i as usize, j as usize);
-                let gap = (p.x[i] - p.x[j]).norm() - p.radius[i] - p.radius[j];
-                if gap < reach(i) + reach(j) {
+                if fine[i] && fine[j] {
+                    continue;
+                }
+                let reach = p.radius[i] + p.radius[j] + travel[i] + travel[j];
+                if (p.x[i] - p.x[j]).norm_squared() < reach * reach {
                     (fine[i], fine[j]) = (true, true);
                 }
             }
         };
         self.update_neighbours();
-        mark(
-            self.neighbours.pairs(),
-            &self.particles,
-            &|i| travel[i],
-            &mut fine,
-        );
+        mark(self.neighbours.pairs(), &self.particles, &travel, &mut fine);
         if fine.iter().all(|&f| f) {
             return Split::of(&fine);
         }
-        // No pair left out: a fresh list (rebuilt once), or a search out to what two can
-        // travel.
+        // No pair left out: the list as it is while it holds every pair within the reach
+        // (most steps: no rebuild), else rebuilt once, or a search out to what two can travel.
+        let covered = {
+            let p = &self.particles;
+            self.neighbours.covered_gap(&p.x, &p.id)
+        };
         let (mut wide, mut fresh) = (None, false);
         let mut fresh_pairs = |scene: &mut Scene, reach: f64| -> Vec<(u32, u32)> {
-            if reach < scene.neighbours.skin() {
+            if reach < covered && !fresh {
+                scene.neighbours.pairs().to_vec()
+            } else if reach < scene.neighbours.skin() {
                 if !fresh {
                     scene.neighbours.invalidate();
                     scene.update_neighbours();
@@ -744,8 +747,10 @@ impl Scene {
                 list.pairs().to_vec()
             }
         };
-        let pairs = fresh_pairs(self, 2.0 * furthest);
-        mark(&pairs, &self.particles, &|i| travel[i], &mut fine);
+        if 2.0 * furthest >= covered {
+            let pairs = fresh_pairs(self, 2.0 * furthest);
+            mark(&pairs, &self.particles, &travel, &mut fine);
+        }
         if let Some(walls) = &self.walls {
             let p = &self.particles;
             let mut touches = Vec::new();
