@@ -107,6 +107,8 @@ pub mod ffi {
         pub empty_direction: [f64; 3],
         /// The mid-plane's position along the unit `empty_direction`, m (2D only).
         pub mid_plane: f64,
+        /// A 2D mesh's depth along `empty_direction`, m (2D only).
+        pub mesh_depth: f64,
     }
 
     /// What one `advance` did, for the log and postProcessing/dem/<t>/dem.dat.
@@ -691,6 +693,11 @@ pub fn config(s: &Settings) -> Checked<Config> {
                 fluid_torque: s.fluid_torque,
                 min_voidage,
                 undisturbed_velocity: undisturbed_velocity(&s.undisturbed_velocity)?,
+                depth: if s.empty_direction == [0.0; 3] {
+                    0.0
+                } else {
+                    positive("mesh: depth of the 2D mesh", s.mesh_depth)?
+                },
             })
         }
     };
@@ -873,6 +880,7 @@ mod tests {
             restitution_tolerance: 0.0,
             empty_direction: [0.0; 3],
             mid_plane: 0.0,
+            mesh_depth: 0.0,
         }
     }
 

@@ -9,6 +9,8 @@ use crate::Vec3;
 use std::f64::consts::PI;
 use std::marker::PhantomData;
 
+pub mod oseen;
+
 /// Fluid values at each particle, held over one fluid step.
 #[derive(Clone, Debug, Default)]
 pub struct FluidAtParticles {
@@ -81,28 +83,39 @@ pub struct CellFields<'a> {
 /// `u_self = F / (3 pi^2 mu) int_0^inf |k^(q)|^2 dq` with `F = 3 pi mu d slip`:
 /// `lambda_0 = C_W d / r` with `C_W = 768 / 715` for the Wendland C2 kernel (derived here;
 /// checked against quadrature in the tests; a Gaussian of width sigma gives Maxey &
-/// Patel's `d / (2 sqrt(pi) sigma)`). Inertia shrinks the disturbance as the kernel
-/// Reynolds number `Re_R = re r / d` grows against the drag's `f(Re) = 1 + 0.15 Re^0.687`:
-/// `lambda = lambda_0 a(dx / r) / (1 + B (Re_R / f)^q)`; a kernel the mesh does not
-/// resolve (`dx > r / 2`) is seen a little wider than it is, `a = 1 + A (2 dx / r - 1)`.
-/// B, q and A are fitted on cases/settlingSphere/cellSize at Re 1 and 100 (kernel of
-/// 4 d; README there), where the column's walls are screened by inertia: set so that the
-/// corrected runs there settle at Schiller-Naumann's velocity.
-pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64) -> f64 {
+/// Patel's `d / (2 sqrt(pi) sigma)`). Inertia screens the disturbance: the same average of
+/// the regularised Oseenlet, [`oseen::oseen_factor`], at the kernel Reynolds number
+/// `x = Re_R / f(Re)` (`Re_R = re r / d`; the drag's `f(Re) = 1 + 0.15 Re^0.687` is fitted:
+/// it puts Re 1 on Schiller-Naumann, where Re_R alone falls 1 % short). The near wake of
+/// Re >~ 10 holds its momentum longer than Oseen's linear wake: `w = 1 / (1 + Re / RE_WAKE)`,
+/// set on the Re 100 rows of cases/settlingSphere/cellSize. A kernel the mesh does not
+/// resolve (`dx > r / 2`) is seen a little wider than it is, `a = 1 + A (2 dx / r - 1)`;
+/// a finer mesh resolves its peak, `a = 1 + A_fine (1/2 - dx / r)` (set on the Re 1 rows,
+/// dx = r/2 ... r/8). `lambda = lambda_0 a oseen(x) w`. On a 2D mesh of depth `depth` (> 0) the fluid sees a
+/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) a w`
+/// ([`oseen::planar_oseen`]).
+pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
-    let resolution = 1.0 + SELF_INDUCED_MESH * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
-    let lambda =
-        C_W * d / r * resolution / (1.0 + SELF_INDUCED_INERTIA * x.powf(SELF_INDUCED_POWER));
-    lambda.min(SELF_INDUCED_MAX)
+    let resolution = 1.0
+        + SELF_INDUCED_FINE * (0.5 - dx / r).max(0.0)
+        + SELF_INDUCED_MESH * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
+    let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
+    let stokes_oseen = if depth > 0.0 {
+        d / depth * oseen::planar_oseen(x)
+    } else {
+        C_W * d / r * oseen::oseen_factor(x)
+    };
+    (stokes_oseen * resolution * wake).min(SELF_INDUCED_MAX)
 }
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
 pub const SELF_INDUCED_MESH: f64 = 0.1;
-/// B of [`self_induced_fraction`]: the inertial decay with the kernel Reynolds number.
-pub const SELF_INDUCED_INERTIA: f64 = 0.1296;
-/// q of [`self_induced_fraction`].
-pub const SELF_INDUCED_POWER: f64 = 1.208;
+/// A_fine of [`self_induced_fraction`]: the excess of a kernel resolved finer than dx = r/2.
+pub const SELF_INDUCED_FINE: f64 = 0.08;
+/// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
+/// wake halves the Oseen disturbance.
+pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
 /// The correction fades out between these particle voidages (dense beds keep their own
 /// closures: below 0.8 ErgunWenYu is Ergun's, a bed's drag and not an isolated sphere's).
 pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
@@ -239,7 +252,7 @@ impl FluidAtParticles {
             let slip = v[i] - (self.u[i] - self.disturbance[i]);
             let re = slip.norm() * d[i] / nu;
             let fade = ((self.voidage[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
-            let target = slip * (fade * self_induced_fraction(d[i], r, dx, re));
+            let target = slip * (fade * self_induced_fraction(d[i], r, dx, re, c.depth));
             let tau = r * r / (nu * (1.0 + re * r / d[i]));
             let keep = (-dt / tau).exp();
             self.disturbance[i] = target + (self.disturbance[i] - target) * keep;
@@ -552,6 +565,7 @@ mod tests {
             fluid_torque: false,
             min_voidage: 0.01,
             undisturbed_velocity,
+            depth: 0.0,
         }
     }
 
@@ -607,8 +621,8 @@ mod tests {
         let integral = simpson(|q| k_hat(q).powi(2), 0.0, 400.0, 40_000);
         let c_w = integral / PI;
         assert!((c_w - 768.0 / 715.0).abs() < 1e-7, "C_W = {c_w}");
-        // ... and the code's Stokes limit on a mesh much finer than the kernel
-        let lambda = self_induced_fraction(1.0, 4.0, 1e-9, 0.0);
+        // ... and the code's Stokes limit on the default mesh of two cells a radius
+        let lambda = self_induced_fraction(1.0, 4.0, 2.0, 0.0, 0.0);
         assert!((lambda - c_w / 4.0).abs() < 1e-7, "lambda = {lambda}");
     }
 
@@ -616,12 +630,15 @@ mod tests {
     fn the_self_induced_fraction_falls_with_the_kernel_reynolds_number() {
         let mut last = f64::INFINITY;
         for re in [0.0, 0.1, 1.0, 10.0, 100.0, 1000.0] {
-            let lambda = self_induced_fraction(1.0, 2.0, 1.0, re);
+            let lambda = self_induced_fraction(1.0, 2.0, 1.0, re, 0.0);
             assert!(lambda > 0.0 && lambda < last, "Re {re}: lambda {lambda}");
             last = lambda;
         }
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
-        assert_eq!(self_induced_fraction(1.0, 0.1, 0.1, 0.0), SELF_INDUCED_MAX);
+        assert_eq!(
+            self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
+            SELF_INDUCED_MAX
+        );
     }
 
     /// Particles and fluid over random cells, each particle spread over 1-12 of them.
@@ -797,7 +814,7 @@ mod tests {
         }
         let slip = v[0] - at.u[0];
         let re = slip.norm() * d * WATER.density / WATER.viscosity;
-        let lambda = self_induced_fraction(d, radius[0], size[0], re);
+        let lambda = self_induced_fraction(d, radius[0], size[0], re, 0.0);
         let expected = (v[0] - u_seen[0]) / (1.0 - lambda);
         assert!((slip - expected).norm() < 1e-12, "{slip} vs {expected}");
         assert!(first.norm() < 0.2 * at.disturbance[0].norm());

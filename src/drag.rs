@@ -137,6 +137,7 @@ mod tests {
             fluid_torque: false,
             min_voidage: 0.3,
             undisturbed_velocity: false,
+            depth: 0.0,
         }
     }
 

@@ -28,6 +28,9 @@ pub struct Coupling {
     /// slip to the fluid without the particle's own disturbance (coupling.rs
     /// `self_induced_fraction`).
     pub undisturbed_velocity: bool,
+    /// A 2D mesh's depth, m (0: 3D): the fluid there sees a particle's force as a line force
+    /// of F / depth.
+    pub depth: f64,
 }
 
 /// How the DEM step is chosen.

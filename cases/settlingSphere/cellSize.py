@@ -7,11 +7,13 @@ Each run is a copy of the case (run.cellSize/<name>, made by ./cellSize with cas
 glass in water, as the issue's user: rho_p = 2500, rho_f = 1000 kg/m^3, nu = 1e-6 m^2/s,
 g from constant/g. d is set by the target Re (demcase.references.diameter_for_reynolds).
 The mesh (blockMesh, written here):
-  - across (x, and z in 3D): a square column of WIDTH d (default 40 d, walls all round); a
+  - across (x, and z in 3D): a square column of WIDTH d (default 40 d, or 16 Oseen
+    lengths d/Re or 6 kernel radii where wider: 160 d at Re 0.1, 96 d at dx/d 8; walls all
+    round); a
     core of an odd number of cells of dx (at least 3 cells and 2 d) on the axis, so the
     sphere falls through cell centres, and cells growing by at most 1.3 a cell from the
     core to the walls (the far field of the point force is smooth; the core holds what the
-    sphere sees). At dx/d = 8 the 40 d column is 5 uniform cells: the issue's column;
+    sphere sees). At --width 40 and dx/d = 8 the column is 5 uniform cells: the issue's column;
   - along y: uniform cells dx over twice the planned fall (room for a sphere twice as
     fast as v_SN), WIDTH/2 of growing cells above and below;
   - 2D: one cell of depth dx (cubic cells: the same voidage as 3D at each dx/d; or of
@@ -20,8 +22,9 @@ The mesh (blockMesh, written here):
     sphere no spin about x or y), which the run checks: `offPlane` is the largest
     |z - z0| over the run, `lateral` the largest |x - x0| (and |z - z0| in 3D), in d.
 The sphere starts at rest on the axis. It falls `develop` = max(distance the ODE needs to
-come within 1e-3 of v_t, min(10 d/Re, 10 d) (ten Oseen lengths nu/v_t = d/Re, at most
-10 d: the disturbance field's set-up), 4 d), then a window of k whole cells (k dx >= 4 d,
+come within 1e-3 of v_t, 4 (d/Re + R)) (four Oseen lengths nu/v_t = d/Re and four radii
+R = max(4 d, 2 dx) of the default kernel: the disturbance field's set-up), then a window
+of k whole cells (k dx >= 4 d,
 k >= 2). Measured: the mean velocity over the window (its k dx over the time the track
 takes to cross it: the swing of a sphere crossing cell faces averages out), its error
 against Schiller-Naumann, the swing (max - min of v over the window as sampled at the
@@ -62,11 +65,22 @@ RE_ALL = (0.1, 1.0, 100.0)
 DX_ALL = (8.0, 4.0, 2.0, 1.5, 1.0, 0.75, 0.5)
 DIM_ALL = ("3D", "2D")
 QUICK = dict(re=(1.0,), dx=(4.0, 1.0), dim=("3D", "2D"))
-WIDTH = 40.0                                   # column width / d
+WIDTH = 40.0                                   # least column width / d
+WALL_OSEEN = 16.0                              # ... and in Oseen lengths d/Re
+KERNEL_D, KERNEL_DX = 4.0, 2.0                 # the kernel's default radius: d and dx
 GROWTH = 1.3                                   # largest cell-to-cell growth off the core
 COURANT = 0.2                                  # sphere travel per fluid step / dx
 TAU_STEP = 2.0                                 # largest fluid step / tau (7 tau diverged)
 SETUP = "cellSize.json"
+
+
+def column_width(re_target, dxd):
+    """The column width in d: 40 d, or 16 Oseen lengths d/Re or 6 radii of the default
+    kernel where these are wider (the walls' reflection of the point force is screened
+    beyond the Oseen length: at Re 0.1 a column of 40 d slowed the corrected sphere by
+    2 points against one of 160 d, and 640 d moved it by 0.03 point more; at Re 1 the
+    kernel of 16 d at dx/d 8 lost 0.23 point to the walls of the 40 d column)."""
+    return max(WIDTH, WALL_OSEEN / re_target, 6.0 * max(KERNEL_D, KERNEL_DX * dxd))
 
 
 def option_name(option):
@@ -78,7 +92,7 @@ def runs(args):
     re_list, dx_list, dim_list = RE_ALL, DX_ALL, DIM_ALL
     if "--quick" in args:
         re_list, dx_list, dim_list = QUICK["re"], QUICK["dx"], QUICK["dim"]
-    options, width, depth, i = ["none"], WIDTH, 0.0, 0
+    options, width, depth, i = ["none"], None, 0.0, 0
     while i < len(args):
         a = args[i]
         if a in ("--re", "--dx", "--dim", "--width", "--depth", "--option") \
@@ -110,9 +124,10 @@ def runs(args):
             for re_target in re_list:
                 for dxd in dx_list:
                     thick = "-z%g" % depth if dim == "2D" and depth > 0 else ""
-                    name = "%s-Re%g-dx%g-w%g%s-%s" % (dim, re_target, dxd, width, thick,
+                    w = width or column_width(re_target, dxd)
+                    name = "%s-Re%g-dx%g-w%g%s-%s" % (dim, re_target, dxd, w, thick,
                                                      option_name(option))
-                    print("\t".join((name, "%g" % re_target, "%g" % dxd, dim, "%g" % width,
+                    print("\t".join((name, "%g" % re_target, "%g" % dxd, dim, "%g" % w,
                                      "%g" % depth, option)))
 
 
@@ -210,7 +225,10 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     v_t, tau = sphere.terminal(), sphere.tau()
     t_settle, x_settle = sphere.time_to(1e-3)
     dx, w = dxd * d, width * d
-    develop = max(x_settle, min(10.0 * d / re_target, 10.0 * d), 4.0 * d)
+    # the disturbance's set-up: four Oseen lengths nu/v_t = d/Re and four kernel radii
+    # (the longer of the two; 40 d at Re 0.1: 10 d left the corrected error 1 point low)
+    radius = max(KERNEL_D * d, KERNEL_DX * dx)
+    develop = max(x_settle, 4.0 * (d / re_target + radius))
     k = max(2, int(math.ceil(4.0 * d / dx - 1e-9)))
     fall = develop + k * dx
     # room for a sphere twice as fast as v_SN: it stays in the uniform cells

@@ -241,7 +241,7 @@ private:
             scalar kernelDiameters_ = 4;
 
             //- R_i >= kernelCellSizes dx_i
-            scalar kernelCellSizes_ = 1;
+            scalar kernelCellSizes_ = 2;
 
             //- undisturbedVelocity EsmailyHorwitz: R_i and dx_i to the DEM
             bool undisturbed_ = false;

@@ -222,15 +222,8 @@ void Foam::demCoupling::readKernel
     (
         couplingDict.getOrDefault<word>("undisturbedVelocity", "none")
     );
+    // On 2D meshes too: the line force's disturbance, with the mesh's depth
     undisturbed_ = coupled_ && undisturbed == "EsmailyHorwitz";
-    if (undisturbed_ && mesh_.nGeometricD() < 3)
-    {
-        // The self-induced velocity of a line force depends on the mesh's
-        // depth as well: not calibrated (settlingSphere README)
-        Info<< "DEM: undisturbedVelocity EsmailyHorwitz: 3D meshes only;"
-            << " off on this 2D mesh" << endl;
-        undisturbed_ = false;
-    }
     s.undisturbed_velocity = rustString(undisturbed_ ? undisturbed : "none");
     if (undisturbed != "EsmailyHorwitz")
     {
@@ -252,7 +245,7 @@ void Foam::demCoupling::readKernel
     kernelDiameters_ =
         couplingDict.getOrDefault<scalar>("kernelDiameters", 4);
     kernelCellSizes_ =
-        couplingDict.getOrDefault<scalar>("kernelCellSizes", 1);
+        couplingDict.getOrDefault<scalar>("kernelCellSizes", 2);
     if (!(kernelDiameters_ >= 0.5) || !(kernelCellSizes_ >= 0))
     {
         FatalIOErrorInFunction(couplingDict)
@@ -469,6 +462,7 @@ void Foam::demCoupling::readMesh(dem::Settings& s) const
         {
             empty[d] = 1;
             s.mid_plane = 0.5*(bb.min()[d] + bb.max()[d]);
+            s.mesh_depth = bb.span()[d];
             ++nEmpty;
         }
     }
