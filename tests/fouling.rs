@@ -197,6 +197,7 @@ fn example_settings() -> dem::bridge::ffi::Settings {
         restitution_tolerance: 0.0,
         empty_direction: [0.0; 3],
         mid_plane: 0.0,
+        mesh_depth: 0.0,
     }
 }
 
