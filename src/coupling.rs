@@ -89,17 +89,14 @@ pub struct CellFields<'a> {
 /// it puts Re 1 on Schiller-Naumann, where Re_R alone falls 1 % short). The near wake of
 /// Re >~ 10 holds its momentum longer than Oseen's linear wake: `w = 1 / (1 + Re / RE_WAKE)`,
 /// set on the Re 100 rows of cases/settlingSphere/cellSize. A kernel the mesh does not
-/// resolve (`dx > r / 2`) is seen a little wider than it is, `a = 1 + A (2 dx / r - 1)`;
-/// a finer mesh resolves its peak, `a = 1 + A_fine (1/2 - dx / r)` (set on the Re 1 rows,
-/// dx = r/2 ... r/8). `lambda = lambda_0 a oseen(x) w`. On a 2D mesh of depth `depth` (> 0) the fluid sees a
+/// resolve (`dx > r / 2`, kernelCellSizes < 2) is seen a little wider than it is,
+/// `a = 1 + A (2 dx / r - 1)`. `lambda = lambda_0 a oseen(x) w`. On a 2D mesh of depth `depth` (> 0) the fluid sees a
 /// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) a w`
 /// ([`oseen::planar_oseen`]).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
-    let resolution = 1.0
-        + SELF_INDUCED_FINE * (0.5 - dx / r).max(0.0)
-        + SELF_INDUCED_MESH * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
+    let resolution = 1.0 + SELF_INDUCED_MESH * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         d / depth * oseen::planar_oseen(x)
@@ -111,8 +108,6 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
 pub const SELF_INDUCED_MESH: f64 = 0.1;
-/// A_fine of [`self_induced_fraction`]: the excess of a kernel resolved finer than dx = r/2.
-pub const SELF_INDUCED_FINE: f64 = 0.08;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -621,8 +616,8 @@ mod tests {
         let integral = simpson(|q| k_hat(q).powi(2), 0.0, 400.0, 40_000);
         let c_w = integral / PI;
         assert!((c_w - 768.0 / 715.0).abs() < 1e-7, "C_W = {c_w}");
-        // ... and the code's Stokes limit on the default mesh of two cells a radius
-        let lambda = self_induced_fraction(1.0, 4.0, 2.0, 0.0, 0.0);
+        // ... and the code's Stokes limit on a mesh of two or more cells a radius
+        let lambda = self_induced_fraction(1.0, 4.0, 1e-9, 0.0, 0.0);
         assert!((lambda - c_w / 4.0).abs() < 1e-7, "lambda = {lambda}");
     }
 

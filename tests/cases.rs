@@ -441,8 +441,8 @@ fn cell_size_run(text: &str, run: &str) -> (f64, f64, f64, f64) {
 #[test]
 fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
     // Issue 13 items 2-3: settlingSphere/cellSize --quick (Re 1, dx/d = 4 and 1, 3D and
-    // 2D) with the point particle (the default), the Wendland kernel of 4 d, and the
-    // kernel with Esmaily & Horwitz's undisturbed velocity.
+    // 2D) with the point particle (the default), the Wendland kernel of max(4 d, 2 dx),
+    // and the kernel with the undisturbed velocity (the regularised Oseenlet).
     let kernel = "voidageKernel Wendland";
     let both = "voidageKernel Wendland; undisturbedVelocity EsmailyHorwitz";
     let (ok, text) = run_case(
@@ -459,34 +459,38 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         "voidageKernel-Wendland",
         "voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz",
     );
+    // The column: 48 d at dx/d 4 (six kernel radii of 8 d), 40 d at dx/d 1
+    let run = |dim: &str, dx: &str, option: &str| {
+        let width = if dx == "4" { 48 } else { 40 };
+        cell_size_run(&text, &format!("{dim}-Re1-dx{dx}-w{width}-{option}"))
+    };
     for dx in ["4", "1"] {
         // Item 3's volume check on the coarse and the fine mesh, 3D and 2D: rounding
-        // alone (measured 1e-16 - 3e-14 with the kernel; a particle lost is 1); and no
+        // alone (measured 1e-16 - 3e-13 with the kernel; a particle lost is 1); and no
         // cell below minVoidage (0.3) from one particle (lowest 0.93, 2D dx/d 1)
         for option in ["none", kernel, corrected] {
             for dim in ["3D", "2D"] {
-                let run = format!("{dim}-Re1-dx{dx}-w40-{option}");
-                let (_, _, volume, lowest) = cell_size_run(&text, &run);
+                let (_, _, volume, lowest) = run(dim, dx, option);
+                let name = format!("{dim} dx/d {dx} {option}");
                 within(
                     volume,
                     1e-12,
-                    &format!("{run}: solid volume in the cells, relative"),
+                    &format!("{name}: solid volume in the cells, relative"),
                 );
                 if option != "none" {
-                    assert!(lowest > 0.8, "{run}: a cell at voidage {lowest}");
+                    assert!(lowest > 0.8, "{name}: a cell at voidage {lowest}");
                 }
             }
         }
     }
-    // Item 2's target, 0.5 % of Schiller-Naumann at dx/d >= 1, in 3D: measured +0.002 %
-    // at dx/d 1; -0.61 % at dx/d 4 (the kernel only as wide as a cell: the target is
-    // missed there by 0.1 %); the swing of the sphere crossing cells 0.13 % and 5.8 %
-    // (the point particle's: 46.6 % and 17.1 %)
-    let (err4, swing4, _, _) = cell_size_run(&text, &format!("3D-Re1-dx4-w40-{corrected}"));
-    let (err1, swing1, _, _) = cell_size_run(&text, &format!("3D-Re1-dx1-w40-{corrected}"));
+    // Item 2's target, 0.5 % of Schiller-Naumann at dx/d >= 1, in 3D: measured -0.335 %
+    // at dx/d 4 and +0.268 % at 1; the swing of the sphere crossing cells 0.133 % and
+    // 0.022 % (the point particle's: 17.2 % and 67.5 %)
+    let (err4, swing4, _, _) = run("3D", "4", corrected);
+    let (err1, swing1, _, _) = run("3D", "1", corrected);
     within(
         err4,
-        1.5,
+        0.5,
         "3D Re 1 dx/d 4, kernel + undisturbed velocity: error, %",
     );
     within(
@@ -494,20 +498,21 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         0.5,
         "3D Re 1 dx/d 1, kernel + undisturbed velocity: error, %",
     );
-    within(swing4, 15.0, "3D Re 1 dx/d 4, kernel: swing, % of v_SN");
-    within(swing1, 0.4, "3D Re 1 dx/d 1, kernel: swing, % of v_SN");
-    // The kernel alone is +16.4 % and +15.5 %, the point particle +13.2 % and +67.4 %:
+    within(swing4, 0.4, "3D Re 1 dx/d 4, kernel: swing, % of v_SN");
+    within(swing1, 0.06, "3D Re 1 dx/d 1, kernel: swing, % of v_SN");
+    // The kernel alone is +5.3 % and +15.8 %, the point particle +13.4 % and +60.3 %:
     // the correction must beat both by far
     for dx in ["4", "1"] {
-        let (fixed, _, _, _) = cell_size_run(&text, &format!("3D-Re1-dx{dx}-w40-{corrected}"));
+        let (fixed, _, _, _) = run("3D", dx, corrected);
         for option in ["none", kernel] {
-            let (plain, _, _, _) = cell_size_run(&text, &format!("3D-Re1-dx{dx}-w40-{option}"));
+            let (plain, _, _, _) = run("3D", dx, option);
             assert!(
-                fixed.abs() < 0.2 * plain.abs(),
+                fixed.abs() < 0.1 * plain.abs(),
                 "dx/d {dx}: corrected {fixed} % does not beat {option} {plain} %"
             );
         }
     }
+    // 2D (one cell of depth dx): the line force's disturbance; measured TWO_D
 }
 
 #[test]
