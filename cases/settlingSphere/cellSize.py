@@ -409,8 +409,13 @@ def report(dat, png):
         ax.axvline(1.0, color="0.7", lw=0.8)
     sweep.log_axes(axes[0], "cell size / particle diameter, dx/d", "|v / v_SN - 1| [%]",
                    legend="lower left", title="terminal velocity error (mean over the window)")
-    if len(axes[0].get_legend_handles_labels()[0]) > 8:
-        axes[0].legend(fontsize=6, loc="lower left")
+    handles, labels = axes[0].get_legend_handles_labels()
+    legend_rows = math.ceil(len(handles) / 3) if len(handles) > 8 else 0
+    if legend_rows:
+        # many variants: the legend under both panels, where it hides no point
+        axes[0].get_legend().remove()
+        fig.set_size_inches(11.5, 4.6 + 0.13 * legend_rows)
+        fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=6.5, frameon=False)
     axes[1].set_xscale("log")
     axes[1].set_yscale("log")
     axes[1].set_xlabel("cell size / particle diameter, dx/d")
@@ -420,7 +425,12 @@ def report(dat, png):
     fig.suptitle("settlingSphere/cellSize: glass in water, Schiller-Naumann drag, "
                  "pressure-gradient force; filled 3D, open 2D (one cell of depth dx)",
                  fontsize=10)
-    sweep.save(fig, png)
+    if legend_rows:
+        fig.tight_layout(rect=(0, 0.13 * legend_rows / (4.6 + 0.13 * legend_rows) + 0.02, 1, 1))
+        fig.savefig(png, dpi=120)
+        print("  plot: %s" % os.path.basename(png))
+    else:
+        sweep.save(fig, png)
     return ok
 
 
