@@ -265,7 +265,11 @@ void Foam::demCoupling::readKernel
         Info<< "DEM: undisturbed fluid velocity: Esmaily & Horwitz"
             << " (drag on the slip less the particle's own disturbance,"
             << " the kernel average of the regularised Oseenlet"
-            << (mesh_.nGeometricD() < 3 ? "; 2D: a line force over the depth)" : ")")
+            << (
+                   mesh_.nGeometricD() < 3
+                 ? "; 2D: a line force over the depth)"
+                 : ")"
+               )
             << endl;
     }
 }
