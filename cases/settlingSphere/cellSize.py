@@ -7,9 +7,10 @@ Each run is a copy of the case (run.cellSize/<name>, made by ./cellSize with cas
 glass in water, as the issue's user: rho_p = 2500, rho_f = 1000 kg/m^3, nu = 1e-6 m^2/s,
 g from constant/g. d is set by the target Re (demcase.references.diameter_for_reynolds).
 The mesh (blockMesh, written here):
-  - across (x, and z in 3D): a square column of WIDTH d (default 40 d, or 16 Oseen
-    lengths d/Re or 6 kernel radii where wider: 160 d at Re 0.1, 96 d at dx/d 8; walls all
-    round); a
+  - across (x, and z in 3D): a square column of WIDTH d (default: 40 d, or 160 Re^-0.3 d
+    or 6 kernel radii where wider, 8 times that in 2D: 319 d at Re 0.1, 160 d at Re 1,
+    96 d at Re 100 and dx/d 8; so wide that the fluid the sphere drags down and the
+    column sends back up costs under 0.03 point: column_width; walls all round); a
     core of an odd number of cells of dx (at least 3 cells and 2 d) on the axis, so the
     sphere falls through cell centres, and cells growing by at most 1.3 a cell from the
     core to the walls (the far field of the point force is smooth; the core holds what the
@@ -66,7 +67,8 @@ DX_ALL = (8.0, 4.0, 2.0, 1.5, 1.0, 0.75, 0.5)
 DIM_ALL = ("3D", "2D")
 QUICK = dict(re=(1.0,), dx=(4.0, 1.0), dim=("3D", "2D"))
 WIDTH = 40.0                                   # least column width / d
-WALL_OSEEN = 16.0                              # ... and in Oseen lengths d/Re
+WALL_RE = 160.0                                # ... and WALL_RE Re^-0.3 d (the return flow)
+WALL_2D = 8.0                                  # 2D: this times the 3D width
 KERNEL_D, KERNEL_DX = 4.0, 2.0                 # the kernel's default radius: d and dx
 GROWTH = 1.3                                   # largest cell-to-cell growth off the core
 COURANT = 0.2                                  # sphere travel per fluid step / dx
@@ -74,13 +76,18 @@ TAU_STEP = 2.0                                 # largest fluid step / tau (7 tau
 SETUP = "cellSize.json"
 
 
-def column_width(re_target, dxd):
-    """The column width in d: 40 d, or 16 Oseen lengths d/Re or 6 radii of the default
-    kernel where these are wider (the walls' reflection of the point force is screened
-    beyond the Oseen length: at Re 0.1 a column of 40 d slowed the corrected sphere by
-    2 points against one of 160 d, and 640 d moved it by 0.03 point more; at Re 1 the
-    kernel of 16 d at dx/d 8 lost 0.23 point to the walls of the 40 d column)."""
-    return max(WIDTH, WALL_OSEEN / re_target, 6.0 * max(KERNEL_D, KERNEL_DX * dxd))
+def column_width(re_target, dxd, dim):
+    """The column width in d: 40 d, or 6 radii of the default kernel, or WALL_RE Re^-0.3
+    where these are wider; eight times that in 2D. A closed column sends the fluid the
+    sphere drags down back up past it, which slows the sphere (measured with the
+    correction of issue 13, 2026-12-24):
+      - 3D Re 1, dx/d 1: +0.571 % at 40 d, +0.867 at 80, +0.895 at 160, +0.910 at 320;
+      - 3D Re 0.1, dx/d 8: -0.303 % at 160 d, -0.107 at 320, -0.076 at 640;
+      - 3D Re 100: 40 d and 160 d within 0.007 point;
+      - 2D (a line force's return flow decays only as 1/r) Re 1, dx/d 4: -2.35 % at 48 d,
+        -0.26 at 192, -0.11 at 768."""
+    width = max(WIDTH, round(WALL_RE * re_target ** -0.3), 6.0 * max(KERNEL_D, KERNEL_DX * dxd))
+    return width * (WALL_2D if dim == "2D" else 1.0)
 
 
 def option_name(option):
@@ -124,7 +131,7 @@ def runs(args):
             for re_target in re_list:
                 for dxd in dx_list:
                     thick = "-z%g" % depth if dim == "2D" and depth > 0 else ""
-                    w = width or column_width(re_target, dxd)
+                    w = width or column_width(re_target, dxd, dim)
                     name = "%s-Re%g-dx%g-w%g%s-%s" % (dim, re_target, dxd, w, thick,
                                                      option_name(option))
                     print("\t".join((name, "%g" % re_target, "%g" % dxd, dim, "%g" % w,
