@@ -85,29 +85,40 @@ pub struct CellFields<'a> {
 /// checked against quadrature in the tests; a Gaussian of width sigma gives Maxey &
 /// Patel's `d / (2 sqrt(pi) sigma)`). Inertia screens the disturbance: the same average of
 /// the regularised Oseenlet, [`oseen::oseen_factor`], at the kernel Reynolds number
-/// `x = Re_R / f(Re)` (`Re_R = re r / d`; the drag's `f(Re) = 1 + 0.15 Re^0.687` is fitted:
-/// it puts Re 1 on Schiller-Naumann, where Re_R alone falls 1 % short). The near wake of
-/// Re >~ 10 holds its momentum longer than Oseen's linear wake: `w = 1 / (1 + Re / RE_WAKE)`,
-/// set on the Re 100 rows of cases/settlingSphere/cellSize. A kernel the mesh does not
-/// resolve (`dx > r / 2`, kernelCellSizes < 2) is seen a little wider than it is,
-/// `a = 1 + A (2 dx / r - 1)`. `lambda = lambda_0 a oseen(x) w`. On a 2D mesh of depth `depth` (> 0) the fluid sees a
+/// `x = Re_R / f(Re)` (`Re_R = re r / d`; the drag's `f(Re) = 1 + 0.15 Re^0.687` is fitted).
+/// The near wake of Re >~ 10 holds its momentum longer than Oseen's linear wake:
+/// `w = 1 / (1 + Re / RE_WAKE)`. The mesh, `a`, two factors:
+/// - a kernel the mesh does not resolve (`dx > r / 2`, kernelCellSizes < 2) is seen a
+///   little wider than it is: `1 + A (2 dx / r - 1)`;
+/// - cells of a fair fraction of the kernel lose some of the inertial part of the
+///   disturbance, `1 - oseen(x)` (the wake, on the scale nu / U): finer cells keep more,
+///   `1 + M (1 - oseen(x)) (3/4 - dx / r)` for `dx < 3/4 r` (at Re 1 the error rose by
+///   1.2 points from dx = r / 2 to r / 8; at Re 0.1, where `1 - oseen` is small, by none).
+///
+/// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
+/// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
 /// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) a w`
 /// ([`oseen::planar_oseen`]).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
-    let resolution = 1.0 + SELF_INDUCED_MESH * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
+    let oseen = oseen::oseen_factor(x);
+    let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
+    let fine = 1.0 + SELF_INDUCED_FINE * (1.0 - oseen) * (0.75 - dx / r).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         d / depth * oseen::planar_oseen(x)
     } else {
-        C_W * d / r * oseen::oseen_factor(x)
+        C_W * d / r * oseen
     };
-    (stokes_oseen * resolution * wake).min(SELF_INDUCED_MAX)
+    (stokes_oseen * coarse * fine * wake).min(SELF_INDUCED_MAX)
 }
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
-pub const SELF_INDUCED_MESH: f64 = 0.1;
+pub const SELF_INDUCED_COARSE: f64 = 0.1;
+/// M of [`self_induced_fraction`]: the inertial part a mesh of cells r loses over one of
+/// cells r / 4 ... 0 (fitted on cases/settlingSphere/cellSize, 3D, Re 0.1-100).
+pub const SELF_INDUCED_FINE: f64 = 0.15;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -629,6 +640,17 @@ mod tests {
             assert!(lambda > 0.0 && lambda < last, "Re {re}: lambda {lambda}");
             last = lambda;
         }
+        // Finer cells keep more of the inertial part: 1.4 % more at Re 1 from cells r / 2
+        // to r / 4 (the fit's figure), nothing at Re 0 (pure Stokes: no inertial part)
+        let (fine, half) = (
+            self_induced_fraction(1.0, 4.0, 1.0, 1.0, 0.0),
+            self_induced_fraction(1.0, 4.0, 2.0, 1.0, 0.0),
+        );
+        assert!((fine / half - 1.0144).abs() < 1e-3, "{fine} / {half}");
+        assert_eq!(
+            self_induced_fraction(1.0, 4.0, 1.0, 0.0, 0.0),
+            self_induced_fraction(1.0, 4.0, 2.0, 0.0, 0.0)
+        );
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
         assert_eq!(
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
