@@ -166,6 +166,9 @@ fn bad_dem_properties_stop_with_the_keyword() {
         "centre on a wall",
         "200 in one cell",
         "fast soft particle",
+        "kernel: correction by default",
+        "kernel, undisturbedVelocity none",
+        "no kernel: no correction",
     ];
     for check in checks {
         let passed = format!("PASS  {check}: ");

@@ -218,19 +218,6 @@ void Foam::demCoupling::readKernel
 )
 {
     // Issue 13 items 2 and 3 (demCouplingKernel.C, src/coupling.rs)
-    const word undisturbed
-    (
-        couplingDict.getOrDefault<word>("undisturbedVelocity", "none")
-    );
-    // On 2D meshes too: the line force's disturbance, with the mesh's depth
-    undisturbed_ = coupled_ && undisturbed == "EsmailyHorwitz";
-    s.undisturbed_velocity = rustString(undisturbed_ ? undisturbed : "none");
-    if (undisturbed != "EsmailyHorwitz")
-    {
-        // An unknown name is the Rust side's error (it names the keyword)
-        s.undisturbed_velocity = rustString(undisturbed);
-    }
-
     const word kernel
     (
         couplingDict.getOrDefault<word>("voidageKernel", "none")
@@ -254,6 +241,26 @@ void Foam::demCoupling::readKernel
             << ": need kernelDiameters >= 0.5 and kernelCellSizes >= 0"
             << exit(FatalIOError);
     }
+
+    // On by default where it beats the kernel alone at every dx/d of
+    // cases/settlingSphere/cellSize: 3D with the kernel. In 2D it is allowed
+    // (the line force over the depth) but off unless asked for.
+    const bool byDefault = kernel_ && mesh_.nGeometricD() == 3;
+    const word undisturbed
+    (
+        couplingDict.getOrDefault<word>
+        (
+            "undisturbedVelocity",
+            byDefault ? "EsmailyHorwitz" : "none"
+        )
+    );
+    undisturbed_ = coupled_ && undisturbed == "EsmailyHorwitz";
+    s.undisturbed_velocity = rustString(undisturbed_ ? undisturbed : "none");
+    if (undisturbed != "EsmailyHorwitz")
+    {
+        // An unknown name is the Rust side's error (it names the keyword)
+        s.undisturbed_velocity = rustString(undisturbed);
+    }
     if (kernel_)
     {
         Info<< "DEM: voidage kernel Wendland C2, R = max("
@@ -263,6 +270,7 @@ void Foam::demCoupling::readKernel
     if (undisturbed_)
     {
         Info<< "DEM: undisturbed fluid velocity: Esmaily & Horwitz"
+            << (couplingDict.found("undisturbedVelocity") ? "" : " (default)")
             << " (drag on the slip less the particle's own disturbance,"
             << " the kernel average of the regularised Oseenlet"
             << (
