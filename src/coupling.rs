@@ -92,8 +92,9 @@ pub struct CellFields<'a> {
 ///   little wider than it is: `1 + A (2 dx / r - 1)`;
 /// - cells of a fair fraction of the kernel lose some of the inertial part of the
 ///   disturbance, `1 - oseen(x)` (the wake, on the scale nu / U): finer cells keep more,
-///   `1 + M (1 - oseen(x)) (3/4 - dx / r)` for `dx < 3/4 r` (at Re 1 the error rose by
-///   1.2 points from dx = r / 2 to r / 8; at Re 0.1, where `1 - oseen` is small, by none).
+///   `1 + M (1 - oseen(x)) (3/4 - dx / r)` for `dx < 3/4 r` (without it, at Re 1 the
+///   error rose by 0.5 point from dx = r / 2 to r / 8; at Re 0.1, where `1 - oseen` is
+///   small, by none).
 ///
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
