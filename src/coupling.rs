@@ -90,11 +90,12 @@ pub struct CellFields<'a> {
 /// `w = 1 / (1 + Re / RE_WAKE)`. The mesh, `a`, two factors:
 /// - a kernel the mesh does not resolve (`dx > r / 2`, kernelCellSizes < 2) is seen a
 ///   little wider than it is: `1 + A (2 dx / r - 1)`;
-/// - cells of a fair fraction of the kernel lose some of the inertial part of the
-///   disturbance, `1 - oseen(x)` (the wake, on the scale nu / U): finer cells keep more,
-///   `1 + M (1 - oseen(x)) (3/4 - dx / r)` for `dx < 3/4 r` (without it, at Re 1 the
-///   error rose by 0.5 point from dx = r / 2 to r / 8; at Re 0.1, where `1 - oseen` is
-///   small, by none).
+/// - cells finer than the default kernel's 4 d keep more of the disturbance where the
+///   kernel is about an Oseen length wide (viscosity and inertia both at work: the weight
+///   `(oseen (1 - oseen))^2`, 0.056 at Re 1 and below 0.005 at Re 0.1 and 100):
+///   `1 + M (oseen(x) (1 - oseen(x)))^2 (1 - dx / 4 d)` for `dx < 4 d` (with the former
+///   `1 + 0.15 (1 - oseen) (3/4 - dx / r)`, set on runs that had not settled, the settled
+///   error at Re 1 was +0.53 % at dx = 2 d and +0.63 % at d).
 ///
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
@@ -105,7 +106,8 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
     let oseen = oseen::oseen_factor(x);
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
-    let fine = 1.0 + SELF_INDUCED_FINE * (1.0 - oseen) * (0.75 - dx / r).max(0.0);
+    let fine =
+        1.0 + SELF_INDUCED_FINE * (oseen * (1.0 - oseen)).powi(2) * (1.0 - dx / (4.0 * d)).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         d / depth * oseen::planar_oseen(x)
@@ -117,9 +119,9 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
 pub const SELF_INDUCED_COARSE: f64 = 0.1;
-/// M of [`self_induced_fraction`]: the inertial part a mesh of cells r loses over one of
-/// cells r / 4 ... 0 (fitted on cases/settlingSphere/cellSize, 3D, Re 0.1-100).
-pub const SELF_INDUCED_FINE: f64 = 0.15;
+/// M of [`self_induced_fraction`]: what cells of 4 d lose over ever finer ones, at the
+/// weight's peak (fitted on the settled runs of cases/settlingSphere/cellSize, 3D, Re 1).
+pub const SELF_INDUCED_FINE: f64 = 1.65;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -641,17 +643,16 @@ mod tests {
             assert!(lambda > 0.0 && lambda < last, "Re {re}: lambda {lambda}");
             last = lambda;
         }
-        // Finer cells keep more of the inertial part: 1.4 % more at Re 1 from cells r / 2
-        // to r / 4 (the fit's figure), nothing at Re 0 (pure Stokes: no inertial part)
-        let (fine, half) = (
-            self_induced_fraction(1.0, 4.0, 1.0, 1.0, 0.0),
-            self_induced_fraction(1.0, 4.0, 2.0, 1.0, 0.0),
-        );
-        assert!((fine / half - 1.0144).abs() < 1e-3, "{fine} / {half}");
-        assert_eq!(
-            self_induced_fraction(1.0, 4.0, 1.0, 0.0, 0.0),
-            self_induced_fraction(1.0, 4.0, 2.0, 0.0, 0.0)
-        );
+        // Finer cells keep more where the kernel is about an Oseen length wide: 2.2 % more
+        // at Re 1 from cells of 2 d to d (the fit's figure), nothing at Re 0 (no inertia),
+        // 0.11 % at Re 100 (inertia alone)
+        let ratio = |re: f64| {
+            self_induced_fraction(1.0, 4.0, 1.0, re, 0.0)
+                / self_induced_fraction(1.0, 4.0, 2.0, re, 0.0)
+        };
+        assert!((ratio(1.0) - 1.0223).abs() < 1e-3, "Re 1: {}", ratio(1.0));
+        assert_eq!(ratio(0.0), 1.0);
+        assert!(ratio(100.0) - 1.0 < 2e-3, "Re 100: {}", ratio(100.0));
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
         assert_eq!(
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),

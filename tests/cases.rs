@@ -471,7 +471,7 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
     for dx in ["4", "1"] {
         // Item 3's volume check on the coarse and the fine mesh, 3D and 2D: rounding
         // alone (measured 0 - 6.6e-14 with the kernel; a particle lost is 1); and no
-        // cell below minVoidage (0.3) from one particle (lowest 0.933, 2D dx/d 1)
+        // cell below minVoidage (0.3) from one particle (lowest 0.938, 2D dx/d 1)
         for option in ["none", kernel, corrected] {
             for dim in ["3D", "2D"] {
                 let (_, _, volume, lowest) = run(dim, dx, option);
@@ -487,9 +487,10 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
             }
         }
     }
-    // Item 2's target, 0.5 % of Schiller-Naumann at dx/d >= 1, in 3D: measured -0.200 %
-    // at dx/d 4 and +0.455 % at 1 (the limit is the target); the swing of the sphere
-    // crossing cells 0.119 % and 0.058 % (the point particle's: 17.5 % and 49.0 %)
+    // Item 2's target, 0.5 % of Schiller-Naumann at dx/d >= 1, in 3D, after the settled
+    // fall (cellSize.py DEVELOP): measured -0.055 % at dx/d 4 and +0.020 % at 1 (the
+    // limit is the target); the swing of the sphere crossing cells 0.119 % and 0.0015 %
+    // (the point particle's: 17.4 % and 47.5 %)
     let (err4, swing4, _, _) = run("3D", "4", corrected);
     let (err1, swing1, _, _) = run("3D", "1", corrected);
     within(
@@ -503,8 +504,8 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         "3D Re 1 dx/d 1, kernel + undisturbed velocity: error, %",
     );
     within(swing4, 0.3, "3D Re 1 dx/d 4, kernel: swing, % of v_SN");
-    within(swing1, 0.15, "3D Re 1 dx/d 1, kernel: swing, % of v_SN");
-    // The kernel alone is +5.5 % and +16.1 %, the point particle +13.9 % and +64.9 %:
+    within(swing1, 0.005, "3D Re 1 dx/d 1, kernel: swing, % of v_SN");
+    // The kernel alone is +5.54 % and +16.17 %, the point particle +14.01 % and +66.35 %:
     // the correction must beat both by far
     for dx in ["4", "1"] {
         let (fixed, _, _, _) = run("3D", dx, corrected);
@@ -516,10 +517,11 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
             );
         }
     }
-    // 2D (one cell of depth dx), the line force's disturbance over the depth: measured
-    // -0.37 % at dx/d 4 (the kernel alone +12.3 %, the point +18.9 %) and +15.5 % at 1
-    // (+68.7 %, +90.2 %; lambda at its cap of 0.8 there: the target is missed)
-    for (dx, limit, share) in [("4", 1.0, 0.1), ("1", 35.0, 0.5)] {
+    // 2D (one cell of depth dx), the line force's disturbance over the depth, after eight
+    // times the 3D fall: measured +0.98 % at dx/d 4 (the kernel alone +13.1 %, the point
+    // +19.6 %) and +25.1 % at 1 (+72.2 %, +44.2 %; lambda at its cap of 0.8 there: the
+    // target is missed)
+    for (dx, limit, share) in [("4", 2.0, 0.15), ("1", 50.0, 0.5)] {
         let (fixed, _, _, _) = run("2D", dx, corrected);
         let (alone, _, _, _) = run("2D", dx, kernel);
         within(

@@ -24,7 +24,12 @@ The mesh (blockMesh, written here):
     |z - z0| over the run, `lateral` the largest |x - x0| (and |z - z0| in 3D), in d.
 The sphere starts at rest on the axis. It falls `develop` = max(distance the ODE needs to
 come within 1e-3 of v_t, 4 (d/Re + R)) (four Oseen lengths nu/v_t = d/Re and four radii
-R = max(4 d, 2 dx) of the default kernel: the disturbance field's set-up), then a window
+R = max(4 d, 2 dx) of the default kernel: the disturbance field's set-up), times 4 in 3D
+and 8 in 2D (DEVELOP: after 4 (d/Re + R) alone the corrected 3D sphere at Re 1 was still
+0.18 point slow at dx/d 2 and 1; it settles over about 3 R. In 2D the line force's
+disturbance settles slowly, algebraically: at Re 1, dx/d 2, +1.80, +4.47, +5.86 and
++6.51 % after 1, 2, 4 and 8 times 4 (d/Re + R); CELLSIZE_DEVELOP=F makes every fall F
+times longer still), then a window
 of k whole cells (k dx >= 4 d,
 k >= 2). Measured: the mean velocity over the window (its k dx over the time the track
 takes to cross it: the swing of a sphere crossing cell faces averages out), its error
@@ -73,7 +78,21 @@ KERNEL_D, KERNEL_DX = 4.0, 2.0                 # the kernel's default radius: d 
 GROWTH = 1.3                                   # largest cell-to-cell growth off the core
 COURANT = 0.2                                  # sphere travel per fluid step / dx
 TAU_STEP = 2.0                                 # largest fluid step / tau (7 tau diverged)
+DEVELOP = {"3D": 4.0, "2D": 8.0}               # the fall before the window / 4 (d/Re + R)
 SETUP = "cellSize.json"
+
+
+def develop_factor():
+    """CELLSIZE_DEVELOP=F: every fall before the window F times as long (the check that a
+    run had settled: README, "Set-up")."""
+    text = os.environ.get("CELLSIZE_DEVELOP", "1")
+    try:
+        factor = float(text)
+    except ValueError:
+        factor = 0.0
+    if not factor >= 1.0:
+        sys.exit("cellSize.py: CELLSIZE_DEVELOP = %s: need a number >= 1" % text)
+    return factor
 
 
 def column_width(re_target, dxd, dim):
@@ -236,6 +255,7 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     # (the longer of the two; 40 d at Re 0.1: 10 d left the corrected error 1 point low)
     radius = max(KERNEL_D * d, KERNEL_DX * dx)
     develop = max(x_settle, 4.0 * (d / re_target + radius))
+    develop *= DEVELOP[dim] * develop_factor()
     k = max(2, int(math.ceil(4.0 * d / dx - 1e-9)))
     fall = develop + k * dx
     # room for a sphere twice as fast as v_SN: it stays in the uniform cells
