@@ -488,21 +488,17 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         }
     }
     // Item 2's target, 0.5 % of Schiller-Naumann at dx/d >= 1, in 3D, after the settled
-    // fall (cellSize.py DEVELOP): measured -0.055 % at dx/d 4 and +0.020 % at 1 (the
-    // limit is the target); the swing of the sphere crossing cells 0.119 % and 0.0015 %
-    // (the point particle's: 17.4 % and 47.5 %)
+    // fall (cellSize.py DEVELOP): measured -0.055 % at dx/d 4 and +0.020 % at 1; the
+    // swing of the sphere crossing cells 0.119 % and 0.0015 % (the point particle's: 17.4 %
+    // and 47.5 %)
     let (err4, swing4, _, _) = run("3D", "4", corrected);
     let (err1, swing1, _, _) = run("3D", "1", corrected);
-    within(
-        err4,
-        0.5,
-        "3D Re 1 dx/d 4, kernel + undisturbed velocity: error, %",
-    );
-    within(
-        err1,
-        0.5,
-        "3D Re 1 dx/d 1, kernel + undisturbed velocity: error, %",
-    );
+    // The target, and a limit near the figure that catches a regression well inside it
+    for (err, dx, limit) in [(err4, 4, 0.15), (err1, 1, 0.06)] {
+        let name = format!("3D Re 1 dx/d {dx}, kernel + undisturbed velocity: error, %");
+        within(err, 0.5, &name);
+        within(err, limit, &name);
+    }
     within(swing4, 0.3, "3D Re 1 dx/d 4, kernel: swing, % of v_SN");
     within(swing1, 0.005, "3D Re 1 dx/d 1, kernel: swing, % of v_SN");
     // The kernel alone is +5.54 % and +16.17 %, the point particle +14.01 % and +66.35 %:
