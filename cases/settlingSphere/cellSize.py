@@ -109,6 +109,13 @@ def column_width(re_target, dxd, dim):
     return width * (WALL_2D if dim == "2D" else 1.0)
 
 
+def kernel_setting(option, key, default):
+    """The kernel radius's factor `key` (kernelDiameters, kernelCellSizes) an option sets,
+    or the default."""
+    m = re.search(r"(?:^|;)\s*%s\s+([0-9.eE+-]+)" % key, option)
+    return float(m.group(1)) if m else default
+
+
 def option_name(option):
     """A run-folder name of an option: 'none', or 'KEY-VALUE'."""
     return "none" if option == "none" else re.sub(r"[^A-Za-z0-9.]+", "-", option.strip())
@@ -253,7 +260,8 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     dx, w = dxd * d, width * d
     # the disturbance's set-up: four Oseen lengths nu/v_t = d/Re and four kernel radii
     # (the longer of the two; 40 d at Re 0.1: 10 d left the corrected error 1 point low)
-    radius = max(KERNEL_D * d, KERNEL_DX * dx)
+    radius = max(kernel_setting(option, "kernelDiameters", KERNEL_D) * d,
+                 kernel_setting(option, "kernelCellSizes", KERNEL_DX) * dx)
     develop = max(x_settle, 4.0 * (d / re_target + radius))
     develop *= DEVELOP[dim] * develop_factor()
     k = max(2, int(math.ceil(4.0 * d / dx - 1e-9)))

@@ -15,6 +15,7 @@ License
 
 #include "fvc.H"
 #include "interpolationCellPoint.H"
+#include "meshSearch.H"
 #include "passiveParticleCloud.H"
 #include "zeroGradientFvPatchFields.H"
 
