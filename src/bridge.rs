@@ -97,9 +97,6 @@ pub mod ffi {
         pub min_voidage: f64,
         /// coupling/undisturbedVelocity: EsmailyHorwitz or none.
         pub undisturbed_velocity: String,
-        /// coupling/kernelDiameters: the kernel radius's floor, in particle diameters
-        /// (R_i = max(kernelDiameters d_i, kernelCellSizes dx_i)).
-        pub kernel_diameters: f64,
         /// Verlet skin as a fraction of the largest diameter.
         pub neighbour_skin: f64,
         /// Fine sub-steps only for the particles in reach of a contact.
@@ -696,7 +693,6 @@ pub fn config(s: &Settings) -> Checked<Config> {
                 fluid_torque: s.fluid_torque,
                 min_voidage,
                 undisturbed_velocity: undisturbed_velocity(&s.undisturbed_velocity)?,
-                kernel_diameters: positive("coupling/kernelDiameters", s.kernel_diameters)?,
                 depth: if s.empty_direction == [0.0; 3] {
                     0.0
                 } else {
@@ -879,7 +875,6 @@ mod tests {
             min_impact_velocity: 0.1,
             min_voidage: 0.3,
             undisturbed_velocity: "none".into(),
-            kernel_diameters: 4.0,
             neighbour_skin: 0.5,
             multi_rate: true,
             restitution_tolerance: 0.0,

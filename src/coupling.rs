@@ -77,8 +77,7 @@ pub struct CellFields<'a> {
 /// Esmaily & Horwitz's self-induced velocity as a fraction of the slip,
 /// `lambda = u_self / (v - u_und)`, for a sphere of diameter `d` whose force is spread
 /// over a Wendland C2 kernel of radius `r` on cells of size `dx`, at the particle Reynolds
-/// number `re` of the undisturbed slip; the kernel's floor is `kernel_diameters` d
-/// (coupling/kernelDiameters).
+/// number `re` of the undisturbed slip.
 ///
 /// The Stokes limit is the kernel average of the regularised Stokeslet,
 /// `u_self = F / (3 pi^2 mu) int_0^inf |k^(q)|^2 dq` with `F = 3 pi mu d slip`:
@@ -91,11 +90,13 @@ pub struct CellFields<'a> {
 /// `w = 1 / (1 + Re / RE_WAKE)`. The mesh, `a`, two factors:
 /// - a kernel the mesh does not resolve (`dx > r / 2`, kernelCellSizes < 2) is seen a
 ///   little wider than it is: `1 + A (2 dx / r - 1)`;
-/// - cells finer than the kernel's floor, `k d` (`k = kernel_diameters`, 4 by default),
-///   keep more of the disturbance where the kernel is about an Oseen length wide
-///   (viscosity and inertia both at work: the weight `(oseen (1 - oseen))^2`, 0.056 at
-///   Re 1 and below 0.005 at Re 0.1 and 100 with k = 4):
-///   `1 + M (oseen(x) (1 - oseen(x)))^2 (1 - dx / k d)` for `dx < k d` (with the former
+/// - cells finer than `D = 4` particle diameters keep more of the disturbance where the
+///   kernel is about an Oseen length wide (viscosity and inertia both at work: the weight
+///   `(oseen (1 - oseen))^2`, 0.056 at Re 1 and below 0.005 at Re 0.1 and 100 with
+///   R = 4 d): `1 + M (oseen(x) (1 - oseen(x)))^2 (1 - dx / D d)` for `dx < D d`. D is
+///   the particle's scale, not the kernel's: with `kernelDiameters 6` a D of 6 d left
+///   Re 1 -0.24 % at dx = 4 d and -0.21 % at 2 d, against -0.055 and -0.052 % with
+///   D = 4 (cases/settlingSphere README) (with the former
 ///   `1 + 0.15 (1 - oseen) (3/4 - dx / r)`, set on runs that had not settled, the settled
 ///   error at Re 1 was +0.53 % at dx = 2 d and +0.63 % at d).
 ///
@@ -103,14 +104,7 @@ pub struct CellFields<'a> {
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
 /// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) a w`
 /// ([`oseen::planar_oseen`]).
-pub fn self_induced_fraction(
-    d: f64,
-    r: f64,
-    dx: f64,
-    re: f64,
-    kernel_diameters: f64,
-    depth: f64,
-) -> f64 {
+pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
     let oseen = oseen::oseen_factor(x);
@@ -118,7 +112,7 @@ pub fn self_induced_fraction(
     let fine = 1.0
         + SELF_INDUCED_FINE
             * (oseen * (1.0 - oseen)).powi(2)
-            * (1.0 - dx / (kernel_diameters * d)).max(0.0);
+            * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         d / depth * oseen::planar_oseen(x)
@@ -133,6 +127,9 @@ pub const SELF_INDUCED_COARSE: f64 = 0.1;
 /// M of [`self_induced_fraction`]: what cells of 4 d lose over ever finer ones, at the
 /// weight's peak (fitted on the settled runs of cases/settlingSphere/cellSize, 3D, Re 1).
 pub const SELF_INDUCED_FINE: f64 = 1.65;
+/// D of [`self_induced_fraction`]: the cell size, in particle diameters, below which the
+/// fine-mesh factor acts (whatever kernelDiameters is).
+pub const SELF_INDUCED_FINE_CELLS: f64 = 4.0;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -272,8 +269,7 @@ impl FluidAtParticles {
             let slip = v[i] - (self.u[i] - self.disturbance[i]);
             let re = slip.norm() * d[i] / nu;
             let fade = ((self.voidage[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
-            let target =
-                slip * (fade * self_induced_fraction(d[i], r, dx, re, c.kernel_diameters, c.depth));
+            let target = slip * (fade * self_induced_fraction(d[i], r, dx, re, c.depth));
             let tau = r * r / (nu * (1.0 + re * r / d[i]));
             let keep = (-dt / tau).exp();
             self.disturbance[i] = target + (self.disturbance[i] - target) * keep;
@@ -586,7 +582,6 @@ mod tests {
             fluid_torque: false,
             min_voidage: 0.01,
             undisturbed_velocity,
-            kernel_diameters: 4.0,
             depth: 0.0,
         }
     }
@@ -644,7 +639,7 @@ mod tests {
         let c_w = integral / PI;
         assert!((c_w - 768.0 / 715.0).abs() < 1e-7, "C_W = {c_w}");
         // ... and the code's Stokes limit on a mesh of two or more cells a radius
-        let lambda = self_induced_fraction(1.0, 4.0, 1e-9, 0.0, 4.0, 0.0);
+        let lambda = self_induced_fraction(1.0, 4.0, 1e-9, 0.0, 0.0);
         assert!((lambda - c_w / 4.0).abs() < 1e-7, "lambda = {lambda}");
     }
 
@@ -652,7 +647,7 @@ mod tests {
     fn the_self_induced_fraction_falls_with_the_kernel_reynolds_number() {
         let mut last = f64::INFINITY;
         for re in [0.0, 0.1, 1.0, 10.0, 100.0, 1000.0] {
-            let lambda = self_induced_fraction(1.0, 2.0, 1.0, re, 4.0, 0.0);
+            let lambda = self_induced_fraction(1.0, 2.0, 1.0, re, 0.0);
             assert!(lambda > 0.0 && lambda < last, "Re {re}: lambda {lambda}");
             last = lambda;
         }
@@ -660,20 +655,15 @@ mod tests {
         // at Re 1 from cells of 2 d to d (the fit's figure), nothing at Re 0 (no inertia),
         // 0.11 % at Re 100 (inertia alone)
         let ratio = |re: f64| {
-            self_induced_fraction(1.0, 4.0, 1.0, re, 4.0, 0.0)
-                / self_induced_fraction(1.0, 4.0, 2.0, re, 4.0, 0.0)
+            self_induced_fraction(1.0, 4.0, 1.0, re, 0.0)
+                / self_induced_fraction(1.0, 4.0, 2.0, re, 0.0)
         };
         assert!((ratio(1.0) - 1.0223).abs() < 1e-3, "Re 1: {}", ratio(1.0));
         assert_eq!(ratio(0.0), 1.0);
         assert!(ratio(100.0) - 1.0 < 2e-3, "Re 100: {}", ratio(100.0));
-        // The fine factor counts the cells against the kernel's floor, kernelDiameters d:
-        // cells of 3 d under a floor of 6 d are as fine as cells of 2 d under 4 d
-        let fine = |dx: f64, k: f64| self_induced_fraction(1.0, 12.0, dx, 1.0, k, 0.0);
-        assert!((fine(3.0, 6.0) / fine(2.0, 4.0) - 1.0).abs() < 1e-12);
-        assert!(fine(2.0, 6.0) > fine(2.0, 4.0));
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
         assert_eq!(
-            self_induced_fraction(1.0, 0.1, 0.1, 0.0, 4.0, 0.0),
+            self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
             SELF_INDUCED_MAX
         );
     }
@@ -851,7 +841,7 @@ mod tests {
         }
         let slip = v[0] - at.u[0];
         let re = slip.norm() * d * WATER.density / WATER.viscosity;
-        let lambda = self_induced_fraction(d, radius[0], size[0], re, 4.0, 0.0);
+        let lambda = self_induced_fraction(d, radius[0], size[0], re, 0.0);
         let expected = (v[0] - u_seen[0]) / (1.0 - lambda);
         assert!((slip - expected).norm() < 1e-12, "{slip} vs {expected}");
         assert!(first.norm() < 0.2 * at.disturbance[0].norm());

@@ -137,7 +137,6 @@ mod tests {
             fluid_torque: false,
             min_voidage: 0.3,
             undisturbed_velocity: false,
-            kernel_diameters: 4.0,
             depth: 0.0,
         }
     }

@@ -28,9 +28,6 @@ pub struct Coupling {
     /// slip to the fluid without the particle's own disturbance (coupling.rs
     /// `self_induced_fraction`).
     pub undisturbed_velocity: bool,
-    /// The kernel radius's floor in particle diameters (coupling/kernelDiameters, 4 by
-    /// default), the reference of the fine-mesh factor of `self_induced_fraction`.
-    pub kernel_diameters: f64,
     /// A 2D mesh's depth, m (0: 3D): the fluid there sees a particle's force as a line force
     /// of F / depth.
     pub depth: f64,

@@ -56,7 +56,6 @@ fn settings(drag: bool) -> ffi::Settings {
         min_impact_velocity: 0.1,
         min_voidage: 0.3,
         undisturbed_velocity: "none".into(),
-        kernel_diameters: 4.0,
         neighbour_skin: 0.5,
         multi_rate: true,
         restitution_tolerance: 0.0,

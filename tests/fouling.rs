@@ -185,7 +185,6 @@ fn example_settings() -> dem::bridge::ffi::Settings {
         drag_model: "none".into(),
         formulation: "A".into(),
         undisturbed_velocity: "none".into(),
-        kernel_diameters: 4.0,
         pressure_gradient_force: false,
         fluid_torque: false,
         fluid_density: 1.0,

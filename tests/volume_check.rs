@@ -198,7 +198,6 @@ proptest! {
             // The cells are at most 95 % solid: eps >= 0.05 > the clip.
             min_voidage: 0.01,
             undisturbed_velocity: false,
-            kernel_diameters: 4.0,
             depth: 0.0,
         };
         let error = volume_error(&bed, Some(coupling));

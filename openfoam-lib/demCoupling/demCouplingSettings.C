@@ -241,7 +241,6 @@ void Foam::demCoupling::readKernel
             << ": need kernelDiameters >= 0.5 and kernelCellSizes >= 0"
             << exit(FatalIOError);
     }
-    s.kernel_diameters = kernelDiameters_;
 
     // On by default where it beats the kernel alone at every dx/d of
     // cases/settlingSphere/cellSize: 3D with the kernel. In 2D it is allowed
