@@ -102,12 +102,12 @@ pub struct CellFields<'a> {
 ///
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
-/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + P d / r)
-/// a w` ([`oseen::planar_oseen`]), without the fine-mesh factor (in 2D finer cells at a
-/// set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d, +1.50 % at dx = 2 d
-/// to +0.28 % at d / 2 with the 3D factor). The line force's model falls short by about
-/// `P d / r` (fitted on the settled Re 1 runs of depth 4 d: 9 % of lambda at r = 4 d, 6 %
-/// at 8 d, 2 % at 16 d).
+/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + (P_d d +
+/// P_dx dx) / r) a w` ([`oseen::planar_oseen`]), without the fine-mesh factor (in 2D
+/// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
+/// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
+/// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
+/// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
@@ -119,7 +119,9 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
             * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
-        d / depth * oseen::planar_oseen(x) * (1.0 + SELF_INDUCED_PLANAR * d / r)
+        d / depth
+            * oseen::planar_oseen(x)
+            * (1.0 + (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r)
     } else {
         C_W * d / r * oseen * fine
     };
@@ -134,8 +136,9 @@ pub const SELF_INDUCED_FINE: f64 = 1.65;
 /// D of [`self_induced_fraction`]: the cell size, in particle diameters, below which the
 /// fine-mesh factor acts (whatever kernelDiameters is).
 pub const SELF_INDUCED_FINE_CELLS: f64 = 4.0;
-/// P of [`self_induced_fraction`]: what the planar (2D) model lacks, times r / d.
-pub const SELF_INDUCED_PLANAR: f64 = 0.38;
+/// (P_d, P_dx) of [`self_induced_fraction`]: what the planar (2D) model lacks, times r,
+/// per particle diameter and per cell size.
+pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -667,13 +670,16 @@ mod tests {
         assert!((ratio(1.0) - 1.0223).abs() < 1e-3, "Re 1: {}", ratio(1.0));
         assert_eq!(ratio(0.0), 1.0);
         assert!(ratio(100.0) - 1.0 < 2e-3, "Re 100: {}", ratio(100.0));
-        // 2D (depth 4 d): the line force's model with its size term, and no fine-mesh factor
+        // 2D (depth 4 d): the line force's model with its two terms, no fine-mesh factor
         let planar = |dx: f64| self_induced_fraction(1.0, 4.0, dx, 1.0, 4.0);
         let x = 4.0 / (1.0 + 0.15);
         let wake = 1.0 / (1.0 + 1.0 / SELF_INDUCED_WAKE_RE);
-        let expected = 0.25 * oseen::planar_oseen(x) * (1.0 + SELF_INDUCED_PLANAR / 4.0) * wake;
-        assert!((planar(2.0) / expected - 1.0).abs() < 1e-12);
-        assert_eq!(planar(0.5), planar(2.0));
+        let (p_d, p_dx) = SELF_INDUCED_PLANAR;
+        let expected =
+            |dx: f64| 0.25 * oseen::planar_oseen(x) * (1.0 + (p_d + p_dx * dx) / 4.0) * wake;
+        for dx in [2.0, 1.0, 0.5] {
+            assert!((planar(dx) / expected(dx) - 1.0).abs() < 1e-12, "dx {dx}");
+        }
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
         assert_eq!(
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
