@@ -107,7 +107,9 @@ pub struct CellFields<'a> {
 /// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
 /// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
 /// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
-/// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2).
+/// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2). The excess is the
+/// viscous regime's: it fades as `1 / (1 + (Re / 10)^2)` (at Re 100 the full excess left
+/// the sphere of depth dx up to 0.85 % slow, against 0.52 % without).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
@@ -119,9 +121,9 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
             * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
-        d / depth
-            * oseen::planar_oseen(x)
-            * (1.0 + (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r)
+        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
+        let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
+        d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous)
     } else {
         C_W * d / r * oseen * fine
     };
@@ -139,6 +141,8 @@ pub const SELF_INDUCED_FINE_CELLS: f64 = 4.0;
 /// (P_d, P_dx) of [`self_induced_fraction`]: what the planar (2D) model lacks, times r,
 /// per particle diameter and per cell size.
 pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
+/// The particle Reynolds number at which the planar excess halves.
+pub const SELF_INDUCED_PLANAR_RE: f64 = 10.0;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
 pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
@@ -675,11 +679,19 @@ mod tests {
         let x = 4.0 / (1.0 + 0.15);
         let wake = 1.0 / (1.0 + 1.0 / SELF_INDUCED_WAKE_RE);
         let (p_d, p_dx) = SELF_INDUCED_PLANAR;
-        let expected =
-            |dx: f64| 0.25 * oseen::planar_oseen(x) * (1.0 + (p_d + p_dx * dx) / 4.0) * wake;
+        let viscous = 1.0 / (1.0 + 0.01);
+        let expected = |dx: f64| {
+            0.25 * oseen::planar_oseen(x) * (1.0 + (p_d + p_dx * dx) / 4.0 * viscous) * wake
+        };
         for dx in [2.0, 1.0, 0.5] {
             assert!((planar(dx) / expected(dx) - 1.0).abs() < 1e-12, "dx {dx}");
         }
+        // The excess fades above Re ~ 10: at Re 100 a hundredth of it
+        let x = 400.0 / (1.0 + 0.15 * 100f64.powf(0.687));
+        let wake = 1.0 / (1.0 + 100.0 / SELF_INDUCED_WAKE_RE);
+        let expected = 0.25 * oseen::planar_oseen(x) * (1.0 + (p_d + p_dx * 2.0) / 4.0 / 101.0);
+        let at_100 = self_induced_fraction(1.0, 4.0, 2.0, 100.0, 4.0);
+        assert!((at_100 / (expected * wake) - 1.0).abs() < 1e-12);
         // Capped: the drag is never scaled by more than 1 / (1 - SELF_INDUCED_MAX)
         assert_eq!(
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
