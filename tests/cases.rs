@@ -514,7 +514,7 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         }
     }
     // 2D (one cell of depth dx), the line force's disturbance over the depth, after eight
-    // times the 3D fall: measured -0.028 % at dx/d 4 (the kernel alone +13.1 %, the point
+    // times the 3D fall: measured -0.018 % at dx/d 4 (the kernel alone +13.1 %, the point
     // +19.6 %; +0.98 % before the planar model's excess, 2026-12-24 late) and +25.1 % at 1
     // (+72.2 %, +44.2 %; lambda at its cap of 0.8 there, the sphere as thick as the mesh:
     // the target is missed)
