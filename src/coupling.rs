@@ -95,7 +95,7 @@ pub struct CellFields<'a> {
 ///   `(oseen (1 - oseen))^2`, 0.056 at Re 1 and below 0.005 at Re 0.1 and 100 with
 ///   R = 4 d): `1 + M (oseen(x) (1 - oseen(x)))^2 (1 - dx / D d)` for `dx < D d`. D is
 ///   the particle's scale, not the kernel's: with `kernelDiameters 6` a D of 6 d left
-///   Re 1 -0.24 % at dx = 4 d and -0.21 % at 2 d, against -0.055 and -0.052 % with
+///   Re 1 -0.24 % at dx = 4 d and -0.21 % at 2 d, against -0.055 and -0.060 % with
 ///   D = 4 (cases/settlingSphere README) (with the former
 ///   `1 + 0.15 (1 - oseen) (3/4 - dx / r)`, set on runs that had not settled, the settled
 ///   error at Re 1 was +0.53 % at dx = 2 d and +0.63 % at d).
@@ -115,16 +115,16 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
     let oseen = oseen::oseen_factor(x);
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
-    let fine = 1.0
-        + SELF_INDUCED_FINE
-            * (oseen * (1.0 - oseen)).powi(2)
-            * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous)
     } else {
+        let fine = 1.0
+            + SELF_INDUCED_FINE
+                * (oseen * (1.0 - oseen)).powi(2)
+                * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
         C_W * d / r * oseen * fine
     };
     (stokes_oseen * coarse * wake).min(SELF_INDUCED_MAX)
