@@ -102,18 +102,17 @@ pub struct CellFields<'a> {
 ///
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
-/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + (P_d d +
-/// P_dx dx) / r) a w` ([`oseen::planar_oseen`]), without the fine-mesh factor (in 2D
+/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + E) a w`,
+/// `E = (P_d d + P_dx dx) / r / (1 + (Re / RE_P)^2)` ([`oseen::planar_oseen`]), without the fine-mesh factor (in 2D
 /// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
 /// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
 /// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
 /// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2). The excess is the
-/// viscous regime's: it fades as `1 / (1 + (Re / 10)^2)` (at Re 100 the full excess left
+/// viscous regime's: it fades with RE_P = 10 (at Re 100 the full excess left
 /// the sphere of depth dx up to 0.85 % slow, against 0.52 % without).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
-    let oseen = oseen::oseen_factor(x);
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
@@ -121,6 +120,7 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous)
     } else {
+        let oseen = oseen::oseen_factor(x);
         let fine = 1.0
             + SELF_INDUCED_FINE
                 * (oseen * (1.0 - oseen)).powi(2)
