@@ -94,7 +94,7 @@ pub fn retain_flagged<T>(values: &mut Vec<T>, keep: &[bool]) {
     values.retain(|_| *k.next().unwrap());
 }
 
-/// `3 n` doubles over a slice of vectors (nalgebra's Vector3<f64> is three packed f64).
+/// `3 n` doubles over a slice of vectors (nalgebra's `Vector3<f64>` is three packed f64).
 pub fn flat(v: &[Vec3]) -> &[f64] {
     const _: () = assert!(std::mem::size_of::<Vec3>() == 3 * std::mem::size_of::<f64>());
     // SAFETY: Vector3<f64> is repr(C) over [f64; 3], so n vectors are 3 n contiguous f64.

@@ -3,7 +3,7 @@
 use crate::scene::Scene;
 use crate::settings::Formulation;
 
-/// What one `advance` did, for the log and postProcessing/dem/<t>/dem.dat.
+/// What one `advance` did, for the log and `postProcessing/dem/<t>/dem.dat`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepReport {
     pub particles: usize,

@@ -1,10 +1,10 @@
 //! The scene and its step pipeline: what happens, in order, in one DEM sub-step.
 //!
 //! `advance(dt)` splits the fluid step into `n = ceil(dt / h)` sub-steps of velocity Verlet,
-//! each one the stages of [`Scene::substep_once`] in order: half kick (contacts, gravity,
+//! each one the stages of `Scene::substep_once` in order: half kick (contacts, gravity,
 //! exact drag relaxation) -> drift -> neighbour update -> pair forces -> wall forces -> half
 //! kick. The stages that depend on the scene's laws (contact laws, fluid forces, drag) are
-//! instantiated for them and picked once, at construction ([`Stepper::pick`]).
+//! instantiated for them and picked once, at construction (`Stepper::pick`).
 
 use crate::aggregates::{self, Aggregates, Bookkeeping};
 use crate::contact::cohesion::{Cohesion, NoCohesion, WithCohesion};
