@@ -102,14 +102,19 @@ pub struct CellFields<'a> {
 ///
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
-/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + E) a w`,
-/// `E = (P_d d + P_dx dx) / r / (1 + (Re / RE_P)^2)` ([`oseen::planar_oseen`]), without the fine-mesh factor (in 2D
+/// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + E) (1 + T) a w`,
+/// `E = (P_d d + P_dx dx) / r / (1 + (Re / RE_P)^2)` ([`oseen::planar_oseen`]),
+/// `T = G (d / depth - 1/4)^p / (1 + (Re / RE_P)^2)`, without the fine-mesh factor (in 2D
 /// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
 /// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
 /// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
 /// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2). The excess is the
 /// viscous regime's: it fades with RE_P = 10 (at Re 100 the full excess left
-/// the sphere of depth dx up to 0.85 % slow, against 0.52 % without).
+/// the sphere of depth dx up to 0.85 % slow, against 0.52 % without). E was set at
+/// d / depth = 1/4; a thicker particle keeps more than the linear model's d / depth (T:
+/// at Re 1, lambda 9.4 % above it at d / depth = 1/2 and 40 % at 1, where the sphere is as
+/// thick as the mesh), the disturbance being no longer small against the slip. T fades
+/// as E does (at Re 100, T at its Re 1 value left dx = d 1.8 % slow).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
@@ -117,8 +122,10 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
+        let (g, p) = SELF_INDUCED_THICK;
+        let thick = g * (d / depth - 0.25).max(0.0).powf(p);
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
-        d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous)
+        d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
         let fine = 1.0
@@ -127,7 +134,12 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
                 * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
         C_W * d / r * oseen * fine
     };
-    (stokes_oseen * coarse * wake).min(SELF_INDUCED_MAX)
+    let cap = if depth > 0.0 {
+        SELF_INDUCED_MAX_PLANAR
+    } else {
+        SELF_INDUCED_MAX
+    };
+    (stokes_oseen * coarse * wake).min(cap)
 }
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
@@ -141,7 +153,11 @@ pub const SELF_INDUCED_FINE_CELLS: f64 = 4.0;
 /// (P_d, P_dx) of [`self_induced_fraction`]: what the planar (2D) model lacks, times r,
 /// per particle diameter and per cell size.
 pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
-/// The particle Reynolds number at which the planar excess halves.
+/// (G, p) of [`self_induced_fraction`]: what a particle thicker than a quarter of the 2D
+/// mesh's depth keeps beyond the line force's linear model, `G (d / depth - 1/4)^p`
+/// (fitted on the settled Re 1 runs of depth dx at d / depth = 1/2 and 1).
+pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
+/// The particle Reynolds number at which the planar excess and the thick factor halve.
 pub const SELF_INDUCED_PLANAR_RE: f64 = 10.0;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
 /// wake halves the Oseen disturbance.
@@ -149,8 +165,12 @@ pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
 /// The correction fades out between these particle voidages (dense beds keep their own
 /// closures: below 0.8 ErgunWenYu is Ergun's, a bed's drag and not an isolated sphere's).
 pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
-/// The largest fraction corrected (the slip is enlarged by at most 1 / (1 - 0.8)).
+/// The largest fraction corrected in 3D (the slip is enlarged by at most 1 / (1 - 0.8)).
 pub const SELF_INDUCED_MAX: f64 = 0.8;
+/// The largest fraction corrected in 2D, where a particle as thick as the mesh's depth
+/// needs lambda ~ 1.4 (Re 1): beyond it the relaxation, whose gain exceeds 1 when the
+/// fluid is held, no longer settles (cases/settlingSphere README).
+pub const SELF_INDUCED_MAX_PLANAR: f64 = 1.4;
 
 fn copy_vectors(
     name: &str,
@@ -269,7 +289,9 @@ impl FluidAtParticles {
     /// particle's u_self relaxes towards its steady value `lambda (v - u_und)`
     /// ([`self_induced_fraction`]) over the time the kernel takes to take up momentum,
     /// `tau = R^2 / (nu (1 + Re_R))` (viscous, shortened by inertia), exactly over the
-    /// step `dt` with the target held (explicit: converges for any dt as lambda < 1).
+    /// step `dt` with the target held (explicit: with the fluid held it converges for any
+    /// dt as lambda < 1; above 1, in 2D, the fluid's own answer to the force keeps it
+    /// settling up to SELF_INDUCED_MAX_PLANAR).
     /// Then `u` becomes the undisturbed velocity the drag sees.
     fn relax_disturbance(&mut self, c: &Coupling, dt: f64, v: &[Vec3], d: &[f64]) {
         let n = self.u.len();
@@ -686,6 +708,14 @@ mod tests {
         for dx in [2.0, 1.0, 0.5] {
             assert!((planar(dx) / expected(dx) - 1.0).abs() < 1e-12, "dx {dx}");
         }
+        // Thicker than a quarter of the depth: T on top, the same at any dx; nothing at 1/4
+        let (g, p) = SELF_INDUCED_THICK;
+        for (depth, dx) in [(2.0, 2.0), (1.0, 1.0), (2.0, 1.0)] {
+            let thick = 1.0 + g * (1.0 / depth - 0.25f64).powf(p) * viscous;
+            let lambda = self_induced_fraction(1.0, 4.0, dx, 1.0, depth);
+            assert!((lambda / (4.0 / depth * expected(dx) * thick) - 1.0).abs() < 1e-12);
+        }
+        assert!((self_induced_fraction(1.0, 4.0, 1.0, 1.0, 1.0) / planar(1.0) - 5.58).abs() < 0.01);
         // The excess fades above Re ~ 10: at Re 100 a hundredth of it
         let x = 400.0 / (1.0 + 0.15 * 100f64.powf(0.687));
         let wake = 1.0 / (1.0 + 100.0 / SELF_INDUCED_WAKE_RE);
@@ -696,6 +726,10 @@ mod tests {
         assert_eq!(
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
             SELF_INDUCED_MAX
+        );
+        assert_eq!(
+            self_induced_fraction(1.0, 4.0, 0.5, 0.1, 0.5),
+            SELF_INDUCED_MAX_PLANAR
         );
     }
 
