@@ -134,8 +134,11 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
                 * (1.0 - dx / (SELF_INDUCED_FINE_CELLS * d)).max(0.0);
         C_W * d / r * oseen * fine
     };
+    // Above SELF_INDUCED_MAX only in 2D and where inertia screens the disturbance within
+    // about a kernel radius (x >= 1): with a longer Oseen length it reaches the domain's
+    // walls, which the unbounded model does not see
     let cap = if depth > 0.0 {
-        SELF_INDUCED_MAX_PLANAR
+        SELF_INDUCED_MAX + (SELF_INDUCED_MAX_PLANAR - SELF_INDUCED_MAX) * (x - 1.0).clamp(0.0, 1.0)
     } else {
         SELF_INDUCED_MAX
     };
@@ -167,9 +170,13 @@ pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
 pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
 /// The largest fraction corrected in 3D (the slip is enlarged by at most 1 / (1 - 0.8)).
 pub const SELF_INDUCED_MAX: f64 = 0.8;
-/// The largest fraction corrected in 2D, where a particle as thick as the mesh's depth
-/// needs lambda ~ 1.4 (Re 1): beyond it the relaxation, whose gain exceeds 1 when the
-/// fluid is held, no longer settles (cases/settlingSphere README).
+/// The largest fraction corrected in 2D where the kernel Reynolds number x is 2 or more
+/// (SELF_INDUCED_MAX below x = 1, linear between): a particle as thick as the mesh's
+/// depth needs lambda ~ 1.4 at Re 1 (x = 3.5 with R = 4 d); beyond it the relaxation,
+/// whose gain exceeds 1 when the fluid is held, no longer settles. Above 1 the seen slip
+/// is reversed, so the model must be right to (lambda - 1) / lambda: at the seed's
+/// Re ~ 1e-3, whose Oseen length is longer than its domain, a cap of 1.4 sent case 3A's
+/// particles up and out of the top (cases/settlingSphere README).
 pub const SELF_INDUCED_MAX_PLANAR: f64 = 1.4;
 
 fn copy_vectors(
@@ -727,9 +734,15 @@ mod tests {
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
             SELF_INDUCED_MAX
         );
+        // In 2D 1.4 where inertia screens within a kernel radius (Re 1, x = 3.5), 0.8 at
+        // Re 0.1 (x = 0.39)
+        assert_eq!(
+            self_induced_fraction(1.0, 4.0, 0.5, 1.0, 0.5),
+            SELF_INDUCED_MAX_PLANAR
+        );
         assert_eq!(
             self_induced_fraction(1.0, 4.0, 0.5, 0.1, 0.5),
-            SELF_INDUCED_MAX_PLANAR
+            SELF_INDUCED_MAX
         );
     }
 
