@@ -123,7 +123,7 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let stokes_oseen = if depth > 0.0 {
         let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
         let (g, p) = SELF_INDUCED_THICK;
-        let thick = g * (d / depth - 0.25).max(0.0).powf(p);
+        let thick = g * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p);
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
@@ -160,6 +160,9 @@ pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
 /// mesh's depth keeps beyond the line force's linear model, `G (d / depth - 1/4)^p`
 /// (fitted on the settled Re 1 runs of depth dx at d / depth = 1/2 and 1).
 pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
+/// The particle diameter over the 2D mesh's depth that the planar excess was set at
+/// (depth 4 d): the thick factor is 0 up to it.
+pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
 /// The particle Reynolds number at which the planar excess and the thick factor halve.
 pub const SELF_INDUCED_PLANAR_RE: f64 = 10.0;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
