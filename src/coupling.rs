@@ -103,14 +103,17 @@ pub struct CellFields<'a> {
 /// `lambda = lambda_0 a oseen(x) w`; A, M and RE_WAKE are set on the rows of
 /// cases/settlingSphere/cellSize. On a 2D mesh of depth `depth` (> 0) the fluid sees a
 /// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + E) (1 + T) a w`,
-/// `E = (P_d d + P_dx dx) / r / (1 + (Re / RE_P)^2)` ([`oseen::planar_oseen`]),
+/// `E = (P_d d + P_dx dx) / r (1 - exp(-(x / X_E)^n)) / (1 + (Re / RE_P)^2)`
+/// ([`oseen::planar_oseen`]),
 /// `T = G (d / depth - 1/4)^p / (1 + (Re / RE_P)^2)`, without the fine-mesh factor (in 2D
 /// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
 /// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
 /// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
 /// (fitted on the settled Re 1 runs of depth 4 d, dx = 2 d ... d / 2). The excess is the
 /// viscous regime's: it fades with RE_P = 10 (at Re 100 the full excess left
-/// the sphere of depth dx up to 0.85 % slow, against 0.52 % without). E was set at
+/// the sphere of depth dx up to 0.85 % slow, against 0.52 % without), and it grows in with
+/// x (at Re 0.1, where the Oseen length is longer than the kernel, the runs of depth 4 d
+/// wanted about 0.07 of it at R = 4 d and 8 d alike, not the 1/r of Re 1). E was set at
 /// d / depth = 1/4; a thicker particle keeps more than the linear model's d / depth (T:
 /// at Re 1, lambda 9.4 % above it at d / depth = 1/2 and 40 % at 1, where the sphere is as
 /// thick as the mesh), the disturbance being no longer small against the slip. T fades
@@ -121,7 +124,9 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
-        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
+        let (x_e, n_e) = SELF_INDUCED_PLANAR_X;
+        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r
+            * -(-(x / x_e).powf(n_e)).exp_m1();
         let (g, p) = SELF_INDUCED_THICK;
         let thick = g * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p);
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
@@ -163,6 +168,11 @@ pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
 /// The particle diameter over the 2D mesh's depth that the planar excess was set at
 /// (depth 4 d): the thick factor is 0 up to it.
 pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
+/// (X_E, n) of [`self_induced_fraction`]: the planar excess grows in with the kernel
+/// Reynolds number as `1 - exp(-(x / X_E)^n)` (at Re 0.1 the settled runs of depth 4 d
+/// wanted 56 % of E at R = 4 d, x = 0.39, and 92 % at R = 8 d, x = 0.78: Oseen's screening
+/// within the kernel is what the line force's model misses; at Re 1, x >= 3.5, it is 1).
+pub const SELF_INDUCED_PLANAR_X: (f64, f64) = (0.438, 1.62);
 /// The particle Reynolds number at which the planar excess and the thick factor halve.
 pub const SELF_INDUCED_PLANAR_RE: f64 = 10.0;
 /// RE_WAKE of [`self_induced_fraction`]: the particle Reynolds number at which the near
@@ -174,13 +184,18 @@ pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
 /// The largest fraction corrected in 3D (the slip is enlarged by at most 1 / (1 - 0.8)).
 pub const SELF_INDUCED_MAX: f64 = 0.8;
 /// The largest fraction corrected in 2D where the kernel Reynolds number x is 2 or more
-/// (SELF_INDUCED_MAX below x = 1, linear between): a particle as thick as the mesh's
-/// depth needs lambda ~ 1.4 at Re 1 (x = 3.5 with R = 4 d); beyond it the relaxation,
-/// whose gain exceeds 1 when the fluid is held, no longer settles. Above 1 the seen slip
-/// is reversed, so the model must be right to (lambda - 1) / lambda: at the seed's
-/// Re ~ 1e-3, whose Oseen length is longer than its domain, a cap of 1.4 sent case 3A's
-/// particles up and out of the top (cases/settlingSphere README).
-pub const SELF_INDUCED_MAX_PLANAR: f64 = 1.4;
+/// (SELF_INDUCED_MAX below x = 1, linear between): a sphere as thick as the mesh's depth
+/// needs lambda 1.36 at Re 1 (x = 3.5 with R = 4 d), one a third thicker 2.13. Above 1
+/// the seen slip is reversed, so the model must be right to (lambda - 1) / lambda: at the
+/// seed's Re ~ 1e-3, whose Oseen length is longer than its domain, a cap of 1.4 sent case
+/// 3A's particles up and out of the top, and a sphere twice the depth (lambda 4.3 at
+/// Re 1) did not settle (cases/settlingSphere README).
+pub const SELF_INDUCED_MAX_PLANAR: f64 = 2.2;
+/// How many times slower than `R^2 / (nu (1 + Re_R))` u_self relaxes in 2D: the resolved
+/// planar fluid builds its disturbance more slowly (a line force's grows as ln t), and a
+/// u_self that runs ahead of it does not settle once lambda > 1 (Re 1, a sphere a third
+/// thicker than the mesh, lambda 2.13: +41.4 % at 1, +1.58 % at 4, +1.31 % at 16).
+pub const SELF_INDUCED_PLANAR_SLOW: f64 = 8.0;
 
 fn copy_vectors(
     name: &str,
@@ -298,10 +313,11 @@ impl FluidAtParticles {
     /// Esmaily & Horwitz's disturbance as an object dragged by the coupling force: each
     /// particle's u_self relaxes towards its steady value `lambda (v - u_und)`
     /// ([`self_induced_fraction`]) over the time the kernel takes to take up momentum,
-    /// `tau = R^2 / (nu (1 + Re_R))` (viscous, shortened by inertia), exactly over the
-    /// step `dt` with the target held (explicit: with the fluid held it converges for any
-    /// dt as lambda < 1; above 1, in 2D, the fluid's own answer to the force keeps it
-    /// settling up to SELF_INDUCED_MAX_PLANAR).
+    /// `tau = R^2 / (nu (1 + Re_R))` (viscous, shortened by inertia), in 2D
+    /// SELF_INDUCED_PLANAR_SLOW times that, exactly over the step `dt` with the target held.
+    /// With the fluid held this converges for any dt as lambda < 1. Above 1 (2D only) it
+    /// settles only because the fluid's own disturbance follows the force too, and only
+    /// if u_self does not run ahead of it.
     /// Then `u` becomes the undisturbed velocity the drag sees.
     fn relax_disturbance(&mut self, c: &Coupling, dt: f64, v: &[Vec3], d: &[f64]) {
         let n = self.u.len();
@@ -309,13 +325,18 @@ impl FluidAtParticles {
         self.disturbance.resize(n, Vec3::zeros());
         let nu = c.fluid.viscosity / c.fluid.density;
         let (lo, hi) = UNDISTURBED_VOIDAGE;
+        let slow = if c.depth > 0.0 {
+            SELF_INDUCED_PLANAR_SLOW
+        } else {
+            1.0
+        };
         for i in 0..n {
             let (r, dx) = (self.kernel_radius[i], self.cell_size[i]);
             let slip = v[i] - (self.u[i] - self.disturbance[i]);
             let re = slip.norm() * d[i] / nu;
             let fade = ((self.voidage[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
             let target = slip * (fade * self_induced_fraction(d[i], r, dx, re, c.depth));
-            let tau = r * r / (nu * (1.0 + re * r / d[i]));
+            let tau = r * r / (nu * (1.0 + re * r / d[i])) * slow;
             let keep = (-dt / tau).exp();
             self.disturbance[i] = target + (self.disturbance[i] - target) * keep;
             self.u[i] -= self.disturbance[i];
@@ -718,6 +739,30 @@ mod tests {
         for dx in [2.0, 1.0, 0.5] {
             assert!((planar(dx) / expected(dx) - 1.0).abs() < 1e-12, "dx {dx}");
         }
+        // The excess grows in with x: at Re 0.1 56 % of it at R = 4 d (x = 0.39) and 92 %
+        // at R = 8 d (x = 0.78), what the settled runs of depth 4 d wanted
+        let (x_e, n_e) = SELF_INDUCED_PLANAR_X;
+        let grown = |x: f64| -(-(x / x_e).powf(n_e)).exp_m1();
+        let x_01 = |r: f64| 0.1 * r / (1.0 + 0.15 * 0.1f64.powf(0.687));
+        assert!(
+            (grown(x_01(4.0)) - 0.56).abs() < 0.005,
+            "{}",
+            grown(x_01(4.0))
+        );
+        assert!(
+            (grown(x_01(8.0)) - 0.92).abs() < 0.005,
+            "{}",
+            grown(x_01(8.0))
+        );
+        let expected_01 = 0.25
+            * oseen::planar_oseen(x_01(4.0))
+            * (1.0 + (p_d + p_dx * 2.0) / 4.0 * grown(x_01(4.0)) / (1.0 + 1e-4))
+            / (1.0 + 0.1 / SELF_INDUCED_WAKE_RE);
+        let at_01 = self_induced_fraction(1.0, 4.0, 2.0, 0.1, 4.0);
+        assert!(
+            (at_01 / expected_01 - 1.0).abs() < 1e-12,
+            "{at_01} {expected_01}"
+        );
         // Thicker than a quarter of the depth: T on top, the same at any dx; nothing at 1/4
         let (g, p) = SELF_INDUCED_THICK;
         for (depth, dx) in [(2.0, 2.0), (1.0, 1.0), (2.0, 1.0)] {
@@ -737,8 +782,8 @@ mod tests {
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
             SELF_INDUCED_MAX
         );
-        // In 2D 1.4 where inertia screens within a kernel radius (Re 1, x = 3.5), 0.8 at
-        // Re 0.1 (x = 0.39)
+        // In 2D SELF_INDUCED_MAX_PLANAR where inertia screens within a kernel radius (Re 1,
+        // x = 3.5: lambda 4.3 uncapped), SELF_INDUCED_MAX at Re 0.1 (x = 0.39)
         assert_eq!(
             self_induced_fraction(1.0, 4.0, 0.5, 1.0, 0.5),
             SELF_INDUCED_MAX_PLANAR

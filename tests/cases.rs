@@ -514,10 +514,11 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
         }
     }
     // 2D (one cell of depth dx), the line force's disturbance over the depth, after eight
-    // times the 3D fall: measured -0.018 % at dx/d 4 (the kernel alone +13.1 %, the point
-    // +19.6 %; +0.98 % before the planar model's excess, 2026-12-24 late) and +0.089 % at 1
+    // times the 3D fall: measured +0.053 % at dx/d 4 (the kernel alone +13.1 %, the point
+    // +19.6 %; +0.98 % before the planar model's excess, 2026-12-24 late) and -0.132 % at 1
     // (+72.2 %, +44.2 %; the sphere as thick as the mesh: +25.1 % with lambda capped at
-    // 0.8 and the linear d / depth, before the thick factor, 2026-12-24 night)
+    // 0.8 and the linear d / depth, before the thick factor, 2026-12-24 night), with the
+    // 2D relaxation 8 times slower (2026-12-25; -0.018 and +0.089 % before)
     for (dx, limit, share) in [("4", 0.1, 0.02), ("1", 0.25, 0.005)] {
         let (fixed, _, _, _) = run("2D", dx, corrected);
         let (alone, _, _, _) = run("2D", dx, kernel);
