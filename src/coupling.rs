@@ -117,7 +117,8 @@ pub struct CellFields<'a> {
 /// d / depth = 1/4; a thicker particle keeps more than the linear model's d / depth (T:
 /// at Re 1, lambda 9.4 % above it at d / depth = 1/2 and 40 % at 1, where the sphere is as
 /// thick as the mesh), the disturbance being no longer small against the slip. T fades
-/// as E does (at Re 100, T at its Re 1 value left dx = d 1.8 % slow).
+/// and grows in as E does (at Re 100, T at its Re 1 value left dx = d 1.8 % slow; at
+/// Re 0.1, dx = 2 d of depth dx, T in full left the sphere -3.98 % slow, grown in -0.48 %).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
@@ -125,11 +126,11 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
         let (x_e, n_e) = SELF_INDUCED_PLANAR_X;
-        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r
-            * -(-(x / x_e).powf(n_e)).exp_m1();
+        let grown = -(-(x / x_e).powf(n_e)).exp_m1();
+        let viscous = grown / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
+        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
         let (g, p) = SELF_INDUCED_THICK;
         let thick = g * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p);
-        let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
@@ -140,10 +141,12 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
         C_W * d / r * oseen * fine
     };
     // Above SELF_INDUCED_MAX only in 2D and where inertia screens the disturbance within
-    // about a kernel radius (x >= 1): with a longer Oseen length it reaches the domain's
+    // a few kernel radii (x >= 0.3): with a longer Oseen length it reaches the domain's
     // walls, which the unbounded model does not see
     let cap = if depth > 0.0 {
-        SELF_INDUCED_MAX + (SELF_INDUCED_MAX_PLANAR - SELF_INDUCED_MAX) * (x - 1.0).clamp(0.0, 1.0)
+        let (lo, hi) = SELF_INDUCED_PLANAR_CAP_X;
+        SELF_INDUCED_MAX
+            + (SELF_INDUCED_MAX_PLANAR - SELF_INDUCED_MAX) * ((x - lo) / (hi - lo)).clamp(0.0, 1.0)
     } else {
         SELF_INDUCED_MAX
     };
@@ -183,9 +186,9 @@ pub const SELF_INDUCED_WAKE_RE: f64 = 200.0;
 pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
 /// The largest fraction corrected in 3D (the slip is enlarged by at most 1 / (1 - 0.8)).
 pub const SELF_INDUCED_MAX: f64 = 0.8;
-/// The largest fraction corrected in 2D where the kernel Reynolds number x is 2 or more
-/// (SELF_INDUCED_MAX below x = 1, linear between): a sphere as thick as the mesh's depth
-/// needs lambda 1.36 at Re 1 (x = 3.5 with R = 4 d), one a third thicker 2.13. Above 1
+/// The largest fraction corrected in 2D where the kernel Reynolds number x is 0.3 or more
+/// (SELF_INDUCED_MAX below x = 0.1, linear between: SELF_INDUCED_PLANAR_CAP_X): a sphere
+/// as thick as the mesh's depth needs lambda 1.36 at Re 1 (x = 3.5 with R = 4 d), one a third thicker 2.13. Above 1
 /// the seen slip is reversed, so the model must be right to (lambda - 1) / lambda: at the
 /// seed's Re ~ 1e-3, whose Oseen length is longer than its domain, a cap of 1.4 sent case
 /// 3A's particles up and out of the top, and a sphere twice the depth (lambda 4.3 at
@@ -196,6 +199,16 @@ pub const SELF_INDUCED_MAX_PLANAR: f64 = 2.2;
 /// u_self that runs ahead of it does not settle once lambda > 1 (Re 1, a sphere a third
 /// thicker than the mesh, lambda 2.13: +41.4 % at 1, +1.58 % at 4, +1.31 % at 16).
 pub const SELF_INDUCED_PLANAR_SLOW: f64 = 8.0;
+/// The kernel Reynolds numbers between which the 2D cap rises from SELF_INDUCED_MAX to
+/// SELF_INDUCED_MAX_PLANAR: Re 0.1 with R = 4 d (x = 0.39) wants lambda 1.9 on a mesh of
+/// depth 2 d / 3; the seed's x ~ 1e-3 keeps the 3D cap.
+pub const SELF_INDUCED_PLANAR_CAP_X: (f64, f64) = (0.1, 0.3);
+/// In 2D u_self relaxes no faster than over this many Oseen times `nu / slip^2`: a line
+/// force's disturbance grows as ln t until the wake screens it, after about an Oseen time,
+/// and a u_self that runs ahead of it does not settle (Re 0.1, dx = 1.5 d of depth dx,
+/// lambda 1.86: still drifting at +57.9 % with SELF_INDUCED_PLANAR_SLOW alone, 0.9 Oseen
+/// times there).
+pub const SELF_INDUCED_PLANAR_OSEEN_TIMES: f64 = 6.0;
 
 fn copy_vectors(
     name: &str,
@@ -314,7 +327,8 @@ impl FluidAtParticles {
     /// particle's u_self relaxes towards its steady value `lambda (v - u_und)`
     /// ([`self_induced_fraction`]) over the time the kernel takes to take up momentum,
     /// `tau = R^2 / (nu (1 + Re_R))` (viscous, shortened by inertia), in 2D
-    /// SELF_INDUCED_PLANAR_SLOW times that, exactly over the step `dt` with the target held.
+    /// SELF_INDUCED_PLANAR_SLOW times that and at least SELF_INDUCED_PLANAR_OSEEN_TIMES
+    /// Oseen times `nu / slip^2`, exactly over the step `dt` with the target held.
     /// With the fluid held this converges for any dt as lambda < 1. Above 1 (2D only) it
     /// settles only because the fluid's own disturbance follows the force too, and only
     /// if u_self does not run ahead of it.
@@ -336,7 +350,10 @@ impl FluidAtParticles {
             let re = slip.norm() * d[i] / nu;
             let fade = ((self.voidage[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
             let target = slip * (fade * self_induced_fraction(d[i], r, dx, re, c.depth));
-            let tau = r * r / (nu * (1.0 + re * r / d[i])) * slow;
+            let mut tau = r * r / (nu * (1.0 + re * r / d[i])) * slow;
+            if c.depth > 0.0 {
+                tau = tau.max(SELF_INDUCED_PLANAR_OSEEN_TIMES * nu / slip.norm_squared());
+            }
             let keep = (-dt / tau).exp();
             self.disturbance[i] = target + (self.disturbance[i] - target) * keep;
             self.u[i] -= self.disturbance[i];
@@ -782,16 +799,28 @@ mod tests {
             self_induced_fraction(1.0, 0.1, 0.1, 0.0, 0.0),
             SELF_INDUCED_MAX
         );
-        // In 2D SELF_INDUCED_MAX_PLANAR where inertia screens within a kernel radius (Re 1,
-        // x = 3.5: lambda 4.3 uncapped), SELF_INDUCED_MAX at Re 0.1 (x = 0.39)
+        // In 2D SELF_INDUCED_MAX_PLANAR where inertia screens within a few kernel radii
+        // (Re 1, x = 3.5: lambda 4.3 uncapped; Re 0.1, x = 0.39), SELF_INDUCED_MAX at the
+        // seed's Re 1e-3 (x = 0.004), half way at x = 0.2
         assert_eq!(
             self_induced_fraction(1.0, 4.0, 0.5, 1.0, 0.5),
             SELF_INDUCED_MAX_PLANAR
         );
         assert_eq!(
             self_induced_fraction(1.0, 4.0, 0.5, 0.1, 0.5),
+            SELF_INDUCED_MAX_PLANAR
+        );
+        assert_eq!(
+            self_induced_fraction(1.0, 4.0, 0.5, 1e-3, 0.5),
             SELF_INDUCED_MAX
         );
+        let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.2 exactly, about
+        let half = 0.5 * (SELF_INDUCED_MAX + SELF_INDUCED_MAX_PLANAR);
+        assert!((self_induced_fraction(1.0, 4.0, 0.5, re_half, 0.5) - half).abs() < 0.01);
+        // The thick factor grows in with x as the excess does: at Re 0.1, dx = 2 d of
+        // depth dx, lambda 1.341 (1.392 with T in full)
+        let lambda = self_induced_fraction(1.0, 4.0, 2.0, 0.1, 2.0);
+        assert!((lambda - 1.341).abs() < 5e-4, "{lambda}");
     }
 
     /// Particles and fluid over random cells, each particle spread over 1-12 of them.
@@ -983,5 +1012,21 @@ mod tests {
         };
         at.set(1, &c, &sample, 0.1, &v, &[d]).unwrap();
         assert_eq!(at.u[0], u_seen[0]);
+        // 2D, one cell deep, at Re 0.1: over six Oseen times nu / slip^2 = 6 s, not
+        // SELF_INDUCED_PLANAR_SLOW R^2 / (nu (1 + Re_R)) = 0.91 s
+        let planar = Coupling {
+            depth: 1e-4,
+            ..coupling(true)
+        };
+        let v = [Vec3::new(0.0, -1e-3, 0.0)];
+        let sample = FluidSample {
+            voidage: &eps,
+            ..sample
+        };
+        let mut at = FluidAtParticles::default();
+        at.set(1, &planar, &sample, 0.01, &v, &[d]).unwrap();
+        let lambda = self_induced_fraction(d, radius[0], size[0], 0.1, 1e-4);
+        let expected = v[0] * lambda * -(-0.01f64 / 6.0).exp_m1();
+        assert!((at.disturbance[0] - expected).norm() < 1e-9 * expected.norm());
     }
 }
