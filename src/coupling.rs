@@ -127,10 +127,12 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
     let stokes_oseen = if depth > 0.0 {
         let (x_e, n_e) = SELF_INDUCED_PLANAR_X;
         let grown = -(-(x / x_e).powf(n_e)).exp_m1();
-        let viscous = grown / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
-        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r;
+        let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
+        let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r * grown;
         let (g, p) = SELF_INDUCED_THICK;
-        let thick = g * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p);
+        let thick = g
+            * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p)
+            * grown.powf(SELF_INDUCED_THICK_GROWN);
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
@@ -168,6 +170,11 @@ pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
 /// mesh's depth keeps beyond the line force's linear model, `G (d / depth - 1/4)^p`
 /// (fitted on the settled Re 1 runs of depth dx at d / depth = 1/2 and 1).
 pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
+/// The thick factor grows in with x as the excess's grow-in to this power: at Re 0.1 of
+/// depth dx the power 1 left the sphere -2.59 % slow at dx = 1.5 d and -0.60 % at 2 d,
+/// the power 1.5 +0.06 and +0.53 % (the error answering lambda with slopes of 0.62 and
+/// 0.71 there).
+pub const SELF_INDUCED_THICK_GROWN: f64 = 1.45;
 /// The particle diameter over the 2D mesh's depth that the planar excess was set at
 /// (depth 4 d): the thick factor is 0 up to it.
 pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
@@ -188,12 +195,14 @@ pub const UNDISTURBED_VOIDAGE: (f64, f64) = (0.7, 0.8);
 pub const SELF_INDUCED_MAX: f64 = 0.8;
 /// The largest fraction corrected in 2D where the kernel Reynolds number x is 0.3 or more
 /// (SELF_INDUCED_MAX below x = 0.1, linear between: SELF_INDUCED_PLANAR_CAP_X): a sphere
-/// as thick as the mesh's depth needs lambda 1.36 at Re 1 (x = 3.5 with R = 4 d), one a third thicker 2.13. Above 1
-/// the seen slip is reversed, so the model must be right to (lambda - 1) / lambda: at the
-/// seed's Re ~ 1e-3, whose Oseen length is longer than its domain, a cap of 1.4 sent case
-/// 3A's particles up and out of the top, and a sphere twice the depth (lambda 4.3 at
-/// Re 1) did not settle (cases/settlingSphere README).
-pub const SELF_INDUCED_MAX_PLANAR: f64 = 2.2;
+/// as thick as the mesh's depth needs lambda 1.36 at Re 1 (x = 3.5 with R = 4 d), one a
+/// third thicker 2.13, and at Re 0.1 (x = 0.39) about 2.8. Above 1 the seen slip is
+/// reversed, so the model must be right to (lambda - 1) / lambda: at the seed's Re ~ 1e-3,
+/// whose Oseen length is longer than its domain, a cap of 1.4 sent case 3A's particles up
+/// and out of the top, and a sphere twice the depth (lambda 4.3 at Re 1) does not settle
+/// (held at 3.0: +28.4 %, wandering 0.32 d sideways; at 2.2: +48.4 %; cases/settlingSphere
+/// README).
+pub const SELF_INDUCED_MAX_PLANAR: f64 = 3.0;
 /// How many times slower than `R^2 / (nu (1 + Re_R))` u_self relaxes in 2D: the resolved
 /// planar fluid builds its disturbance more slowly (a line force's grows as ln t), and a
 /// u_self that runs ahead of it does not settle once lambda > 1 (Re 1, a sphere a third
@@ -817,10 +826,13 @@ mod tests {
         let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.2 exactly, about
         let half = 0.5 * (SELF_INDUCED_MAX + SELF_INDUCED_MAX_PLANAR);
         assert!((self_induced_fraction(1.0, 4.0, 0.5, re_half, 0.5) - half).abs() < 0.01);
-        // The thick factor grows in with x as the excess does: at Re 0.1, dx = 2 d of
-        // depth dx, lambda 1.341 (1.392 with T in full)
+        // The thick factor grows in with x as the excess does, to the power 1.45: at
+        // Re 0.1 (x = 0.39) lambda 1.326 at dx = 2 d of depth dx (1.341 to the power 1,
+        // 1.392 with T in full) and 1.825 at 1.5 d
         let lambda = self_induced_fraction(1.0, 4.0, 2.0, 0.1, 2.0);
-        assert!((lambda - 1.341).abs() < 5e-4, "{lambda}");
+        assert!((lambda - 1.3264).abs() < 2e-4, "{lambda}");
+        let lambda = self_induced_fraction(1.0, 4.0, 1.5, 0.1, 1.5);
+        assert!((lambda - 1.8246).abs() < 2e-4, "{lambda}");
     }
 
     /// Particles and fluid over random cells, each particle spread over 1-12 of them.
