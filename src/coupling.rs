@@ -823,7 +823,7 @@ mod tests {
             self_induced_fraction(1.0, 4.0, 0.5, 1e-3, 0.5),
             SELF_INDUCED_MAX
         );
-        let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.2 exactly, about
+        let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.1999
         let half = 0.5 * (SELF_INDUCED_MAX + SELF_INDUCED_MAX_PLANAR);
         assert!((self_induced_fraction(1.0, 4.0, 0.5, re_half, 0.5) - half).abs() < 0.01);
         // The thick factor grows in with x as the excess does, to the power 1.45: at
