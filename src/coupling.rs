@@ -105,7 +105,8 @@ pub struct CellFields<'a> {
 /// line force over a planar kernel: `lambda = (d / depth) planar_oseen(x) (1 + E) (1 + T) a w`,
 /// `E = (P_d d + P_dx dx) / r (1 - exp(-(x / X_E)^n)) / (1 + (Re / RE_P)^2)`
 /// ([`oseen::planar_oseen`]),
-/// `T = G (d / depth - 1/4)^p / (1 + (Re / RE_P)^2)`, without the fine-mesh factor (in 2D
+/// `T = G (d / depth - 1/4)^p' e^q / (1 + (Re / RE_P)^2)`, `e` the excess's grow-in and
+/// `p' = p_0 + (p - p_0) e`, without the fine-mesh factor (in 2D
 /// finer cells at a set kernel keep slightly less, not more: Re 1, depth 4 d, R = 4 d,
 /// +1.50 % at dx = 2 d to +0.28 % at d / 2 with the 3D factor). The resolved 2D fluid
 /// keeps 9-13 % more than the line force's model at r = 4 d, and more on coarser cells
@@ -130,9 +131,12 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
         let viscous = 1.0 / (1.0 + (re / SELF_INDUCED_PLANAR_RE).powi(2));
         let excess = (SELF_INDUCED_PLANAR.0 * d + SELF_INDUCED_PLANAR.1 * dx) / r * grown;
         let (g, p) = SELF_INDUCED_THICK;
+        let (q, p_0) = SELF_INDUCED_THICK_GROWN;
         let thick = g
-            * (d / depth - SELF_INDUCED_PLANAR_SET_AT).max(0.0).powf(p)
-            * grown.powf(SELF_INDUCED_THICK_GROWN);
+            * (d / depth - SELF_INDUCED_PLANAR_SET_AT)
+                .max(0.0)
+                .powf(p_0 + (p - p_0) * grown)
+            * grown.powf(q);
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
@@ -170,11 +174,13 @@ pub const SELF_INDUCED_PLANAR: (f64, f64) = (0.33, 0.085);
 /// mesh's depth keeps beyond the line force's linear model, `G (d / depth - 1/4)^p`
 /// (fitted on the settled Re 1 runs of depth dx at d / depth = 1/2 and 1).
 pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
-/// The thick factor grows in with x as the excess's grow-in to this power: at Re 0.1 of
-/// depth dx the power 1 left the sphere -2.59 % slow at dx = 1.5 d and -0.60 % at 2 d,
-/// the power 1.5 +0.06 and +0.53 % (the error answering lambda with slopes of 0.62 and
-/// 0.71 there).
-pub const SELF_INDUCED_THICK_GROWN: f64 = 1.45;
+/// (q, p_0): the thick factor grows in with x as the excess's grow-in to the power q, and
+/// its power of `d / depth - 1/4` runs from p_0 (x -> 0) to p (grown in): at Re 0.1 of
+/// depth dx (x = 0.39, grown in to 0.56) the settled runs wanted T = 0.044, 0.077 and
+/// about 0.147 at d / depth = 1/2, 2/3 and 1, a power of 1.10 there, flatter than Re 1's
+/// 1.35 (with q = 1.45 and p alone: +0.43, -0.17 and about -3.6 %; the error answering
+/// lambda with slopes of 0.71, 0.62 and about 0.55 per unit there).
+pub const SELF_INDUCED_THICK_GROWN: (f64, f64) = (1.85, 0.79);
 /// The particle diameter over the 2D mesh's depth that the planar excess was set at
 /// (depth 4 d): the thick factor is 0 up to it.
 pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
@@ -826,13 +832,14 @@ mod tests {
         let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.1999
         let half = 0.5 * (SELF_INDUCED_MAX + SELF_INDUCED_MAX_PLANAR);
         assert!((self_induced_fraction(1.0, 4.0, 0.5, re_half, 0.5) - half).abs() < 0.01);
-        // The thick factor grows in with x as the excess does, to the power 1.45: at
-        // Re 0.1 (x = 0.39) lambda 1.326 at dx = 2 d of depth dx (1.341 to the power 1,
-        // 1.392 with T in full) and 1.825 at 1.5 d
-        let lambda = self_induced_fraction(1.0, 4.0, 2.0, 0.1, 2.0);
-        assert!((lambda - 1.3264).abs() < 2e-4, "{lambda}");
-        let lambda = self_induced_fraction(1.0, 4.0, 1.5, 0.1, 1.5);
-        assert!((lambda - 1.8246).abs() < 2e-4, "{lambda}");
+        // The thick factor grows in with x as the excess does, to the power 1.85, and its
+        // power of d / depth is flatter there: at Re 0.1 (x = 0.39) of depth dx the lambda
+        // the settled runs wanted, 1.332, 1.822 and about 2.895 at dx = 2, 1.5 and 1 d
+        // (1.392 at 2 d with T in full)
+        for (dx, wanted) in [(2.0, 1.332), (1.5, 1.822), (1.0, 2.895)] {
+            let lambda = self_induced_fraction(1.0, 4.0, dx, 0.1, dx);
+            assert!((lambda - wanted).abs() < 1e-3, "{dx} {lambda}");
+        }
     }
 
     /// Particles and fluid over random cells, each particle spread over 1-12 of them.
