@@ -122,7 +122,7 @@ pub struct CellFields<'a> {
 /// Re 0.1, dx = 2 d of depth dx, T in full left the sphere -3.98 % slow, grown in -0.48 %).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
-    let x = re * r / d / (1.0 + 0.15 * re.powf(0.687));
+    let x = kernel_reynolds(d, r, re);
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
     let stokes_oseen = if depth > 0.0 {
@@ -136,7 +136,10 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
             * (d / depth - SELF_INDUCED_PLANAR_SET_AT)
                 .max(0.0)
                 .powf(p_0 + (p - p_0) * grown)
-            * grown.powf(q);
+            * grown.powf(q)
+            * (r / (SELF_INDUCED_THICK_KERNEL * d))
+                .max(1.0)
+                .powf(SELF_INDUCED_THICK_WIDE);
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
@@ -157,6 +160,26 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
         SELF_INDUCED_MAX
     };
     (stokes_oseen * coarse * wake).min(cap)
+}
+
+/// The kernel Reynolds number x of [`self_induced_fraction`], `Re_R / f(Re)`.
+fn kernel_reynolds(d: f64, r: f64, re: f64) -> f64 {
+    re * r / d / (1.0 + 0.15 * re.powf(0.687))
+}
+
+/// In 2D, the part of the slip across the particle's established disturbance (the
+/// direction of u_self, the stream its wake was set up in) is seen with this fraction of
+/// [`self_induced_fraction`]: the planar Oseen tensor's average across the stream over its
+/// average along it ([`oseen::planar_oseen_transverse`]; 0.69 at x = 0.39, 0.36 at 3.5,
+/// 0.17 at 10), so lambda > 1 along the stream does not make the model's sideways drag
+/// negative. It is not what makes a sphere twice the mesh's depth wander at Re 1: on the
+/// kernel of 12 d its offset doubles every 0.25 s without it (lambda 1.82 across) and
+/// every 0.23 s with it (0.34 across), from 1e-6 d at 0.5 s to a diameter by 5 s: most
+/// likely the resolved planar flow's own instability (the fluid in the kernel moves at
+/// about twice the slip over 24 d, a Reynolds number of about 50).
+pub fn self_induced_across(d: f64, r: f64, re: f64) -> f64 {
+    let x = kernel_reynolds(d, r, re);
+    oseen::planar_oseen_transverse(x) / oseen::planar_oseen(x)
 }
 
 /// A of [`self_induced_fraction`]: the excess of an unresolved kernel (dx = r).
@@ -181,6 +204,16 @@ pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
 /// 1.35 (with q = 1.45 and p alone: +0.43, -0.17 and about -3.6 %; the error answering
 /// lambda with slopes of 0.71, 0.62 and about 0.55 per unit there).
 pub const SELF_INDUCED_THICK_GROWN: (f64, f64) = (1.85, 0.79);
+/// (R_T, m): on a kernel wider than R_T = 4 d (the default kernelDiameters, at which G
+/// and p were set) the thick factor grows as `(r / R_T)^m`. With undisturbedVelocity a 2D
+/// kernel widens for a particle thicker than the mesh (demCouplingKernel.C: R = 4 d (d /
+/// depth)^log2(3)); at Re 1, d / depth = 4/3 (R = 6.31 d), the run with m = 0 ended the
+/// sweep's fall +2.60 % fast, lambda 1.515 against about 1.554 wanted (the error's slope
+/// 0.67 per unit). Set on a sphere still climbing: with m = 0.14 the sweep's fall gives
+/// +1.51 %, one twice as long +3.48 % (cases/settlingSphere README).
+pub const SELF_INDUCED_THICK_KERNEL: f64 = 4.0;
+/// m: see SELF_INDUCED_THICK_KERNEL.
+pub const SELF_INDUCED_THICK_WIDE: f64 = 0.14;
 /// The particle diameter over the 2D mesh's depth that the planar excess was set at
 /// (depth 4 d): the thick factor is 0 up to it.
 pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
@@ -364,7 +397,13 @@ impl FluidAtParticles {
             let slip = v[i] - (self.u[i] - self.disturbance[i]);
             let re = slip.norm() * d[i] / nu;
             let fade = ((self.voidage[i] - lo) / (hi - lo)).clamp(0.0, 1.0);
-            let target = slip * (fade * self_induced_fraction(d[i], r, dx, re, c.depth));
+            let lambda = fade * self_induced_fraction(d[i], r, dx, re, c.depth);
+            let mut target = slip * lambda;
+            let along = self.disturbance[i].try_normalize(0.0);
+            if let (true, Some(along)) = (c.depth > 0.0, along) {
+                let across = slip - along * along.dot(&slip);
+                target -= across * (lambda * (1.0 - self_induced_across(d[i], r, re)));
+            }
             let mut tau = r * r / (nu * (1.0 + re * r / d[i])) * slow;
             if c.depth > 0.0 {
                 tau = tau.max(SELF_INDUCED_PLANAR_OSEEN_TIMES * nu / slip.norm_squared());
@@ -840,6 +879,14 @@ mod tests {
             let lambda = self_induced_fraction(1.0, 4.0, dx, 0.1, dx);
             assert!((lambda - wanted).abs() < 1e-3, "{dx} {lambda}");
         }
+        // On the kernel widened for a particle thicker than the mesh, R = 4 d (d /
+        // depth)^log2(3), the thick factor grows as (R / 4 d)^0.14: at Re 1 lambda 1.554
+        // at d / depth = 4/3 (the settled run's, 1.515 without) and below 2 at 2
+        for (dx, wanted) in [(0.75f64, 1.554), (0.5, 1.986)] {
+            let r = 4.0 * (1.0 / dx).powf(3f64.log2());
+            let lambda = self_induced_fraction(1.0, r, dx, 1.0, dx);
+            assert!((lambda - wanted).abs() < 2e-3, "{dx} {lambda}");
+        }
     }
 
     /// Particles and fluid over random cells, each particle spread over 1-12 of them.
@@ -1046,6 +1093,19 @@ mod tests {
         at.set(1, &planar, &sample, 0.01, &v, &[d]).unwrap();
         let lambda = self_induced_fraction(d, radius[0], size[0], 0.1, 1e-4);
         let expected = v[0] * lambda * -(-0.01f64 / 6.0).exp_m1();
+        assert!((at.disturbance[0] - expected).norm() < 1e-9 * expected.norm());
+        // The slip turned sideways from the disturbance set up along y: the part across it
+        // relaxes to the transverse fraction (0.69 of lambda at x = 0.39), not to lambda
+        let turned = [Vec3::new(2e-4, -1e-3, 0.0)];
+        let (s0, u0) = (turned[0] - at.u[0], at.disturbance[0]);
+        at.set(1, &planar, &sample, 0.01, &turned, &[d]).unwrap();
+        let re = s0.norm() * d * WATER.density / WATER.viscosity;
+        let keep = (-0.01 * s0.norm_squared() / (6.0 * 1e-6)).exp();
+        let lambda = self_induced_fraction(d, radius[0], size[0], re, 1e-4);
+        let across = self_induced_across(d, radius[0], re);
+        assert!((across - 0.69).abs() < 0.01, "{across}");
+        let target = Vec3::new(lambda * across * s0.x, lambda * s0.y, 0.0);
+        let expected = target + (u0 - target) * keep;
         assert!((at.disturbance[0] - expected).norm() < 1e-9 * expected.norm());
     }
 }

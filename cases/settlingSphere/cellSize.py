@@ -260,7 +260,10 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     dx, w = dxd * d, width * d
     # the disturbance's set-up: four Oseen lengths nu/v_t = d/Re and four kernel radii
     # (the longer of the two; 40 d at Re 0.1: 10 d left the corrected error 1 point low)
-    radius = max(kernel_setting(option, "kernelDiameters", KERNEL_D) * d,
+    # (2D with the correction: the kernel widens for a sphere thicker than the mesh)
+    h = (depth * d if depth > 0 else dx) if dim == "2D" else math.inf
+    widen = (d / h) ** math.log2(3.0) if "EsmailyHorwitz" in option and d > h else 1.0
+    radius = max(kernel_setting(option, "kernelDiameters", KERNEL_D) * d * widen,
                  kernel_setting(option, "kernelCellSizes", KERNEL_DX) * dx)
     develop = max(x_settle, 4.0 * (d / re_target + radius))
     develop *= DEVELOP[dim] * develop_factor()

@@ -237,7 +237,7 @@ private:
             //  cells within kernelRadius_ (otherwise: the host cell)
             bool kernel_ = false;
 
-            //- R_i >= kernelDiameters d_i
+            //- R_i >= kernelDiameters d_i (times thickWidening)
             scalar kernelDiameters_ = 4;
 
             //- R_i >= kernelCellSizes dx_i
@@ -448,6 +448,10 @@ private:
 
             //- Size of cell celli: V^(1/3), in 2D (V/depth)^(1/2)
             scalar cellSize(const label celli) const;
+
+            //- The kernel radius's factor for a particle of diameter d: in
+            //  2D with undisturbedVelocity (d/depth)^log2(3) above the depth
+            scalar thickWidening(const scalar d) const;
 
             //- Integral over cell celli of the kernel of radius R at x
             scalar kernelWeight

@@ -7,7 +7,7 @@ Description
     (coupling { voidageKernel Wendland; }, issue 13 item 3).
 
     Each particle's volume and exchange are spread over the cells within
-    R_i = max(kernelDiameters d_i, kernelCells dx_i) of its centre by the
+    R_i = max(kernelDiameters d_i w_i, kernelCells dx_i) of its centre by the
     Wendland C2 kernel k(r) = 21/(2 pi R^3) (1 - r/R)^4 (1 + 4 r/R) (in 2D
     the same form in the plane, 7/(pi R^2) ...): the weight of cell c is the
     integral of k over c (tetrahedra cell centre - face centre - edge,
@@ -19,6 +19,13 @@ Description
 
     Without the kernel only the host cell's size dx_i is found (R_i = dx_i),
     for the undisturbed-velocity correction.
+
+    w_i = 1, except on a 2D mesh with undisturbedVelocity for a particle
+    thicker than the mesh's depth h: w_i = (d_i/h)^log2(3) (R = 12 d at
+    d = 2 h). The line force d/h over a kernel of 4 d disturbs the fluid it
+    sees by 4.3 times its slip at d = 2 h and Re 1, where the correction
+    does not settle (cases/settlingSphere README); the wider kernel keeps
+    that below 2.
 
 \*---------------------------------------------------------------------------*/
 
@@ -182,6 +189,16 @@ void Foam::demCoupling::setKernelMesh()
 }
 
 
+Foam::scalar Foam::demCoupling::thickWidening(const scalar d) const
+{
+    if (!undisturbed_ || emptyDirection_ < 0 || d <= kernelDepth_)
+    {
+        return 1;
+    }
+    return pow(d/kernelDepth_, log(3.0)/log(2.0));
+}
+
+
 Foam::scalar Foam::demCoupling::cellSize(const label celli) const
 {
     const scalar V = mesh_.V()[celli];
@@ -256,7 +273,11 @@ void Foam::demCoupling::spreadParticles()
             continue;
         }
         const scalar R =
-            max(kernelDiameters_*d[i], kernelCellSizes_*cellSize_[i]);
+            max
+            (
+                kernelDiameters_*d[i]*thickWidening(d[i]),
+                kernelCellSizes_*cellSize_[i]
+            );
         kernelRadius_[i] = R;
         const point xi(pointAt(x, i));
 

@@ -119,6 +119,13 @@ pub fn oseen_angular_planar(s: f64) -> f64 {
     }
 }
 
+/// The same for a force across the stream, `int_0^2pi cos^2 t / (1 + s^2 cos^2 t) dt =
+/// 2 pi / (sqrt(1 + s^2) (sqrt(1 + s^2) + 1))`.
+pub fn oseen_angular_planar_transverse(s: f64) -> f64 {
+    let a = (1.0 + s * s).sqrt();
+    2.0 * PI / (a * (a + 1.0))
+}
+
 /// `h(s) = int_-1^1 (1 - c^2) / (1 + s^2 c^2) dc = (1 + 1/s^2) 2 atan(s) / s - 2 / s^2`.
 pub fn oseen_angular(s: f64) -> f64 {
     if s < 0.05 {
@@ -143,6 +150,8 @@ struct Table {
     ln_factor: Vec<f64>,
     /// ln `planar_oseen` at the nodes.
     ln_planar: Vec<f64>,
+    /// ln `planar_oseen_transverse` at the nodes.
+    ln_planar_transverse: Vec<f64>,
 }
 
 /// Nodes q and weights of the quadrature in ln q for `|k^(q)|^2 q^power dq`.
@@ -175,13 +184,9 @@ fn quadrature_planar() -> (Vec<f64>, Vec<f64>) {
     nodes(kernel_transform_planar, -1)
 }
 
-/// `planar_oseen` by quadrature at `re_r`.
-fn integrate_planar(q: &[f64], w: &[f64], re_r: f64) -> f64 {
-    let sum: f64 = q
-        .iter()
-        .zip(w)
-        .map(|(&q, &w)| w * oseen_angular_planar(re_r / q))
-        .sum();
+/// `planar_oseen` (with `angular` = [`oseen_angular_planar`]) by quadrature at `re_r`.
+fn integrate_planar(q: &[f64], w: &[f64], re_r: f64, angular: fn(f64) -> f64) -> f64 {
+    let sum: f64 = q.iter().zip(w).map(|(&q, &w)| w * angular(re_r / q)).sum();
     3.0 / (4.0 * PI) * sum
 }
 
@@ -205,12 +210,15 @@ fn table() -> &'static Table {
             .map(|i| integrate(&q, &w, (LN_X.0 + i as f64 * h).exp()).ln())
             .collect();
         let (q, w) = quadrature_planar();
-        let ln_planar = (0..TABLE)
-            .map(|i| integrate_planar(&q, &w, (LN_X.0 + i as f64 * h).exp()).ln())
-            .collect();
+        let planar = |angular: fn(f64) -> f64| -> Vec<f64> {
+            (0..TABLE)
+                .map(|i| integrate_planar(&q, &w, (LN_X.0 + i as f64 * h).exp(), angular).ln())
+                .collect()
+        };
         Table {
             ln_factor,
-            ln_planar,
+            ln_planar: planar(oseen_angular_planar),
+            ln_planar_transverse: planar(oseen_angular_planar_transverse),
         }
     })
 }
@@ -235,12 +243,22 @@ pub fn oseen_factor(re_r: f64) -> f64 {
 /// a planar Wendland C2 kernel, at `re_r = U R / nu`. Grows as `3/4 ln(1 / Re_R)` below the
 /// table, falls as 1 / Re_R above it.
 pub fn planar_oseen(re_r: f64) -> f64 {
+    planar_below_or_interpolate(&table().ln_planar, re_r)
+}
+
+/// [`planar_oseen`] for a force across the stream: the same logarithm as Re_R -> 0, 3/4
+/// below it, and screened sooner (0.69 of the streamwise value at Re_R = 0.39, 0.36 at
+/// 3.5, 0.10 at 20).
+pub fn planar_oseen_transverse(re_r: f64) -> f64 {
+    planar_below_or_interpolate(&table().ln_planar_transverse, re_r)
+}
+
+fn planar_below_or_interpolate(ln_values: &[f64], re_r: f64) -> f64 {
     let x_min = LN_X.0.exp();
-    let t = table();
     if re_r <= x_min {
-        return t.ln_planar[0].exp() + 0.75 * (x_min / re_r.max(1e-300)).ln();
+        return ln_values[0].exp() + 0.75 * (x_min / re_r.max(1e-300)).ln();
     }
-    interpolate(&t.ln_planar, re_r)
+    interpolate(ln_values, re_r)
 }
 
 /// The tabulated `ln_values` at `re_r` (above the first node): linear in ln Re_R, and as
@@ -313,6 +331,29 @@ mod tests {
     }
 
     #[test]
+    fn the_planar_angular_averages_are_their_integrals() {
+        for s in [0.0, 0.3, 1.0, 4.0, 50.0] {
+            let along = gauss(
+                |t: f64| t.sin().powi(2) / (1.0 + (s * t.cos()).powi(2)),
+                0.0,
+                2.0 * PI,
+                512,
+            );
+            let across = gauss(
+                |t: f64| t.cos().powi(2) / (1.0 + (s * t.cos()).powi(2)),
+                0.0,
+                2.0 * PI,
+                512,
+            );
+            assert!((oseen_angular_planar(s) / along - 1.0).abs() < 1e-9, "{s}");
+            assert!(
+                (oseen_angular_planar_transverse(s) / across - 1.0).abs() < 1e-9,
+                "{s}"
+            );
+        }
+    }
+
+    #[test]
     fn the_planar_kernel_is_normalised_and_its_transform_is_hankels() {
         assert!((kernel_transform_planar(0.0) - 1.0).abs() < 1e-9);
         // J0 against its values at 1, 2.4048 (first zero) and 10
@@ -325,19 +366,39 @@ mod tests {
     fn the_planar_disturbance_follows_oseens_logarithm_and_the_table() {
         let (q, w) = quadrature_planar();
         // Stokes' paradox resolved: d/d ln Re_R -> -3/4 (the line force's ln)
-        let slope = (integrate_planar(&q, &w, 1e-3) - integrate_planar(&q, &w, 1e-2)) / 10f64.ln();
-        assert!((slope - 0.75).abs() < 5e-3, "slope {slope}");
+        for angular in [oseen_angular_planar, oseen_angular_planar_transverse] {
+            let slope = (integrate_planar(&q, &w, 1e-3, angular)
+                - integrate_planar(&q, &w, 1e-2, angular))
+                / 10f64.ln();
+            assert!((slope - 0.75).abs() < 5e-3, "slope {slope}");
+        }
         let mut last = f64::INFINITY;
         for k in 0..200 {
             let re_r = 10f64.powf(-3.0 + 8.0 * (k as f64 + 0.37) / 200.0);
-            let (table, exact) = (planar_oseen(re_r), integrate_planar(&q, &w, re_r));
+            let (table, exact) = (
+                planar_oseen(re_r),
+                integrate_planar(&q, &w, re_r, oseen_angular_planar),
+            );
             assert!(
                 (table / exact - 1.0).abs() < 1e-4,
                 "Re_R {re_r}: {table} vs {exact}"
             );
             assert!(table < last);
             last = table;
+            let (table, exact) = (
+                planar_oseen_transverse(re_r),
+                integrate_planar(&q, &w, re_r, oseen_angular_planar_transverse),
+            );
+            assert!((table / exact - 1.0).abs() < 1e-4, "across, Re_R {re_r}");
+            assert!(table < planar_oseen(re_r));
         }
+        // Across the stream: 0.36 of the streamwise value at 3.5 (the twice-depth
+        // sphere's x at Re 1; quadrature of the planar Oseen tensor, cases/settlingSphere
+        // README)
+        // (below it the difference tends to 3/4: the same logarithm)
+        assert!((planar_oseen(1e-4) - planar_oseen_transverse(1e-4) - 0.75).abs() < 2e-3);
+        let ratio = planar_oseen_transverse(3.5) / planar_oseen(3.5);
+        assert!((ratio - 0.36).abs() < 0.01, "ratio {ratio}");
         // the Python check of the settlingSphere README (3/(4 pi) x 3.7166 at 3.48)
         assert!((planar_oseen(3.48) - 0.75 / PI * 3.7166).abs() < 1e-3);
     }
