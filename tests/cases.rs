@@ -12,8 +12,14 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Copies cases/<name> (without results) to target/case-runs/<name> and runs `script` there.
+/// Copies cases/<name> (without results) to target/case-runs/<name>.<script> and runs
+/// `script` there.
 fn run_case(name: &str, script: &str, args: &[&str]) -> (bool, String) {
+    run_case_in(name, script, script, args)
+}
+
+/// [`run_case`] in target/case-runs/<name>.<folder>: a second test of the same script.
+fn run_case_in(name: &str, script: &str, folder: &str, args: &[&str]) -> (bool, String) {
     let root = root();
     let solver = root.join("build/bin/demPimpleFoam");
     assert!(
@@ -24,7 +30,7 @@ fn run_case(name: &str, script: &str, args: &[&str]) -> (bool, String) {
     // One folder per case and script: the tests run in parallel.
     let run = root
         .join("target/case-runs")
-        .join(format!("{name}.{script}"));
+        .join(format!("{name}.{folder}"));
     let _ = std::fs::remove_dir_all(&run);
     std::fs::create_dir_all(&run).unwrap();
     let source = root.join("cases").join(name);
@@ -532,6 +538,63 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
             "2D dx/d {dx}: corrected {fixed} % against the kernel alone {alone} %"
         );
     }
+}
+
+#[test]
+fn cell_size_a_sphere_thicker_than_the_2d_mesh_widens_its_kernel() {
+    // Issue 13: a sphere twice the 2D mesh's depth (depth d / 2, dx = 2 d, Re 1) with the
+    // correction. The solver widens the kernel's d term by (d/h)^log2(3) = 3, R = 12 d
+    // (cellSize.py fails the run where the solver's logged radius is not the one it
+    // planned the fall for), warns that the particle is thicker than the mesh, keeps the
+    // volume exact; the error, measured +4.02 % at the end of the fall and still climbing
+    // (a point every 0.4 s, wandering 0.06 d sideways: cases/settlingSphere README),
+    // against +28 % on the unwidened kernel of 4 d at d / h = 2.
+    let both = "voidageKernel Wendland; undisturbedVelocity EsmailyHorwitz";
+    let (ok, text) = run_case_in(
+        "settlingSphere",
+        "cellSize",
+        "cellSize-thick",
+        &[
+            "--re",
+            "1",
+            "--dx",
+            "2",
+            "--dim",
+            "2D",
+            "--depth",
+            "0.5",
+            "--no-baseline",
+            "--option",
+            both,
+        ],
+    );
+    assert!(ok, "settlingSphere cellSize (depth d/2) failed");
+    assert!(text.contains("cellSize: 1 runs, 0 unstable"), "not stable");
+    let log = std::fs::read_to_string(root().join(
+        "target/case-runs/settlingSphere.cellSize-thick/run.cellSize/\
+         2D-Re1-dx2-w1280-z0.5-voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz/\
+         log.demPimpleFoam",
+    ))
+    .unwrap();
+    assert!(
+        log.contains("DEM: kernel radius R/d 12") && log.contains("thicker than the 2D mesh"),
+        "no widened kernel of 12 d or no warning in the solver's log"
+    );
+    let (err, _, volume, lowest) = cell_size_run(
+        &text,
+        "2D-Re1-dx2-w1280-z0.5-voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz",
+    );
+    within(
+        volume,
+        1e-12,
+        "depth d/2: solid volume in the cells, relative",
+    );
+    assert!(lowest > 0.95, "depth d/2: a cell at voidage {lowest}");
+    within(
+        err - 4.0,
+        2.0,
+        "depth d/2, Re 1, dx/d 2: error less 4 %, points",
+    );
 }
 
 #[test]

@@ -36,8 +36,8 @@ takes to cross it: the swing of a sphere crossing cell faces averages out), its 
 against Schiller-Naumann, the swing (max - min of v over the window as sampled at the
 fluid steps, % of v_SN) and the drift (the window's mean velocity minus that of the same
 window one cell earlier, % of v_SN: whether the run had settled). The fluid step is the
-smaller of 0.2 dx / v_SN and 2 tau (7 tau diverged at Re 0.1, dx/d = 0.5), rounded down
-to two digits.
+smaller of 0.2 dx / v_SN and 2 tau (7 tau diverged at Re 0.1, dx/d = 0.5; CELLSIZE_TAU_STEP=S
+makes it S tau), rounded down to two digits.
 
     cellSize.py --list [--quick] [--re 0.1,1,100] [--dx 8,4,...] [--dim 3D,2D]
                        [--width 40] [--depth D] [--option "KEY VALUE"]... [--no-baseline]
@@ -82,17 +82,28 @@ DEVELOP = {"3D": 4.0, "2D": 8.0}               # the fall before the window / 4 
 SETUP = "cellSize.json"
 
 
-def develop_factor():
-    """CELLSIZE_DEVELOP=F: every fall before the window F times as long (the check that a
-    run had settled: README, "Set-up")."""
-    text = os.environ.get("CELLSIZE_DEVELOP", "1")
+def env_factor(name, default, least):
+    """A number >= least from the environment variable name, or default."""
+    text = os.environ.get(name, str(default))
     try:
         factor = float(text)
     except ValueError:
-        factor = 0.0
-    if not factor >= 1.0:
-        sys.exit("cellSize.py: CELLSIZE_DEVELOP = %s: need a number >= 1" % text)
+        factor = -math.inf
+    if not factor >= least:
+        sys.exit("cellSize.py: %s = %s: need a number >= %g" % (name, text, least))
     return factor
+
+
+def develop_factor():
+    """CELLSIZE_DEVELOP=F: every fall before the window F times as long (the check that a
+    run had settled: README, "Set-up")."""
+    return env_factor("CELLSIZE_DEVELOP", 1, 1.0)
+
+
+def tau_step():
+    """CELLSIZE_TAU_STEP=S: the fluid step at most S tau instead of TAU_STEP (at Re 0.1
+    the Courant step is 5.6 tau: the check that 2 tau is not what a run's figure owes to)."""
+    return env_factor("CELLSIZE_TAU_STEP", TAU_STEP, 0.1)
 
 
 def column_width(re_target, dxd, dim):
@@ -298,7 +309,7 @@ def setup(run, re_target, dxd, dim, width, depth, option):
             sub(os.path.join(run, "0", field), r"^(boundaryField\s*\{)",
                 r"\g<1>\n    frontAndBack { type empty; }")
 
-    dt = round2(min(COURANT * dx / v_t, TAU_STEP * tau))
+    dt = round2(min(COURANT * dx / v_t, tau_step() * tau))
     end_time = t_settle + (fall - x_settle) / v_t
     end_time = math.ceil(end_time / dt) * dt
     cells = 1
@@ -306,7 +317,7 @@ def setup(run, re_target, dxd, dim, width, depth, option):
         cells *= sum(s[1] for s in axis)
     info = dict(re=re_target, dxd=dxd, dim=dim, width=width, option=option, d=d, dx=dx,
                 v_sn=v_t, tau=tau, window=k * dx, cells=cells, dt=dt, end=end_time,
-                start=start)
+                start=start, radius=radius)
     with open(os.path.join(run, SETUP), "w") as f:
         json.dump(info, f, indent=1)
     print("%.6g %.10g" % (dt, end_time))
@@ -362,7 +373,16 @@ def row(run):
     clipped = 0
     log = os.path.join(run, "log.demPimpleFoam")
     if os.path.exists(log):
-        clipped = sum(1 for line in open(log) if "voidage clipped at minVoidage" in line)
+        text = open(log).read()
+        clipped = text.count("voidage clipped at minVoidage")
+        # the kernel radius the solver used (logged with the kernel on) against the one this
+        # script planned the fall for: the widening rule is written in both
+        used = re.search(r"^DEM: kernel radius R/d (\S+) to (\S+) over", text, re.M)
+        planned = info["radius"] / info["d"]
+        if used and any(abs(float(r) / planned - 1.0) > 1e-4 for r in used.groups()):
+            print("cellSize.py: %s: the solver's kernel radius %s d, planned %.6g d"
+                  % (run, used.group(2), planned), file=sys.stderr)
+            ok = False
     print("%s %s %g %g %.4e %.6e %+.4f %.4f %+.4f %.2e %.2e %d %.2e %.4f %d %d %s %s"
           % (os.path.basename(run), info["dim"], info["re"], info["dxd"], info["d"], v_sn,
              100 * err, 100 * swing, 100 * drift, lateral, off_plane, clipped, vol_err,

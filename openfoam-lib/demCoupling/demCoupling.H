@@ -246,6 +246,10 @@ private:
             //- undisturbedVelocity EsmailyHorwitz: R_i and dx_i to the DEM
             bool undisturbed_ = false;
 
+            //- reportSpread has run (once, the first spreading with
+            //  particles)
+            bool spreadReported_ = false;
+
             //- Per particle: kernel radius R_i and host cell size dx_i [m]
             scalarField kernelRadius_;
             scalarField cellSize_;
@@ -448,6 +452,10 @@ private:
 
             //- Size of cell celli: V^(1/3), in 2D (V/depth)^(1/2)
             scalar cellSize(const label celli) const;
+
+            //- Log the kernel radii; warn of particles thicker than a 2D
+            //  mesh's depth
+            void reportSpread() const;
 
             //- The kernel radius's factor for a particle of diameter d: in
             //  2D with undisturbedVelocity (d/depth)^log2(3) above the depth

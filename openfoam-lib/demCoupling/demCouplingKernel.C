@@ -334,6 +334,54 @@ void Foam::demCoupling::spreadParticles()
         }
         kernelOffsets_.push_back(std::uint32_t(kernelCells_.size()));
     }
+
+    if (n > 0 && !spreadReported_)
+    {
+        spreadReported_ = true;
+        reportSpread();
+    }
+}
+
+
+void Foam::demCoupling::reportSpread() const
+{
+    const rust::Slice<const double> d = scene_->diameters();
+    const label n = d.size();
+
+    // The radii, once: what the kernel rule gave (cellSize.py checks them
+    // against its own)
+    if (kernel_)
+    {
+        scalar lo = GREAT, hi = 0;
+        for (label i = 0; i < n; ++i)
+        {
+            lo = min(lo, kernelRadius_[i]/d[i]);
+            hi = max(hi, kernelRadius_[i]/d[i]);
+        }
+        Info<< "DEM: kernel radius R/d " << lo << " to " << hi
+            << " over " << n << " particles" << endl;
+    }
+
+    // A 2D mesh thinner than a particle holds a row of overlapping spheres
+    // one depth apart: the drag corrections were validated up to d = depth
+    label thick = 0;
+    scalar largest = 0;
+    for (label i = 0; i < n; ++i)
+    {
+        largest = max(largest, d[i]);
+        thick += (emptyDirection_ >= 0 && d[i] > kernelDepth_);
+    }
+    if (thick > 0)
+    {
+        WarningInFunction
+            << thick << " of " << n << " particles are thicker than the 2D"
+            << " mesh's depth " << kernelDepth_ << " m (largest d = "
+            << largest << " m): the fluid sees a row of overlapping spheres"
+            << " one depth apart, and the drag is a lone sphere's only"
+            << " as far as the corrections make it (validated for"
+            << " d <= depth: cases/settlingSphere README). Make the mesh"
+            << " at least as deep as the largest particle" << endl;
+    }
 }
 
 
