@@ -102,7 +102,7 @@ def develop_factor():
 
 def tau_step():
     """CELLSIZE_TAU_STEP=S: the fluid step at most S tau instead of TAU_STEP (at Re 0.1
-    the Courant step is 5.6 tau: the check that 2 tau is not what a run's figure owes to)."""
+    the Courant step is 7-40 tau: runs 4-15 times shorter; README, "Set-up")."""
     return env_factor("CELLSIZE_TAU_STEP", TAU_STEP, 0.1)
 
 
@@ -379,9 +379,13 @@ def row(run):
         # script planned the fall for: the widening rule is written in both
         used = re.search(r"^DEM: kernel radius R/d (\S+) to (\S+) over", text, re.M)
         planned = info["radius"] / info["d"]
-        if used and any(abs(float(r) / planned - 1.0) > 1e-4 for r in used.groups()):
-            print("cellSize.py: %s: the solver's kernel radius %s d, planned %.6g d"
-                  % (run, used.group(2), planned), file=sys.stderr)
+        if "Wendland" in info["option"] and not used:
+            print("cellSize.py: %s: no kernel radius in the solver's log" % run,
+                  file=sys.stderr)
+            ok = False
+        elif used and any(abs(float(r) / planned - 1.0) > 1e-4 for r in used.groups()):
+            print("cellSize.py: %s: the solver's kernel radius %s to %s d, planned %.6g d"
+                  % ((run,) + used.groups() + (planned,)), file=sys.stderr)
             ok = False
     print("%s %s %g %g %.4e %.6e %+.4f %.4f %+.4f %.2e %.2e %d %.2e %.4f %d %d %s %s"
           % (os.path.basename(run), info["dim"], info["re"], info["dxd"], info["d"], v_sn,
