@@ -547,8 +547,9 @@ fn cell_size_a_sphere_thicker_than_the_2d_mesh_widens_its_kernel() {
     // (cellSize.py fails the run where the solver's logged radius is not the one it
     // planned the fall for), warns that the particle is thicker than the mesh, keeps the
     // volume exact; the error, measured +4.02 % at the end of the fall and still climbing
-    // (a point every 0.4 s, wandering 0.06 d sideways: cases/settlingSphere README). The unwidened 4 d kernel
-    // was not run on this mesh; at d / h = 2 of depth dx (dx/d 0.5) it gave +28.4 %.
+    // (a point every 0.4 s, wandering 0.06 d sideways: cases/settlingSphere README).
+    // The unwidened 4 d kernel was not run on this mesh; at d / h = 2 of depth dx
+    // (dx/d 0.5) it gave +28.4 %.
     let both = "voidageKernel Wendland; undisturbedVelocity EsmailyHorwitz";
     let (ok, text) = run_case_in(
         "settlingSphere",
