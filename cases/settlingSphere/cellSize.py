@@ -79,6 +79,7 @@ GROWTH = 1.3                                   # largest cell-to-cell growth off
 COURANT = 0.2                                  # sphere travel per fluid step / dx
 TAU_STEP = 2.0                                 # largest fluid step / tau (7 tau diverged)
 DEVELOP = {"3D": 4.0, "2D": 8.0}               # the fall before the window / 4 (d/Re + R)
+ROOM = 2.0                                     # uniform cells for a sphere ROOM times v_SN
 SETUP = "cellSize.json"
 
 
@@ -104,6 +105,17 @@ def tau_step():
     """CELLSIZE_TAU_STEP=S: the fluid step at most S tau instead of TAU_STEP (at Re 0.1
     the Courant step is 7-40 tau: runs 4-15 times shorter; README, "Set-up")."""
     return env_factor("CELLSIZE_TAU_STEP", TAU_STEP, 0.1)
+
+
+def frame_drift():
+    """CELLSIZE_FRAME=S (0 < S < 1): the run in the sphere's frame: the fluid enters from
+    below at (1 - S) v_SN, so the sphere falls through the mesh at S v_SN (crossing cells,
+    as in the still column, only S times slower), and only the cells round its short path
+    are fine: 10-40 times fewer cells (README, "Set-up"). 0 (default): the still column."""
+    drift = env_factor("CELLSIZE_FRAME", 0, 0.0)
+    if drift >= 1.0:
+        sys.exit("cellSize.py: CELLSIZE_FRAME = %g: need a number below 1" % drift)
+    return drift
 
 
 def column_width(re_target, dxd, dim):
@@ -163,14 +175,15 @@ def runs(args):
         i += 1 if a in ("--quick", "--no-baseline") else 2
     if "--no-baseline" in args:
         options.remove("none")
+    frame = "-frame%g" % frame_drift() if frame_drift() > 0 else ""
     for option in options:
         for dim in dim_list:
             for re_target in re_list:
                 for dxd in dx_list:
                     thick = "-z%g" % depth if dim == "2D" and depth > 0 else ""
                     w = width or column_width(re_target, dxd, dim)
-                    name = "%s-Re%g-dx%g-w%g%s-%s" % (dim, re_target, dxd, w, thick,
-                                                     option_name(option))
+                    name = "%s-Re%g-dx%g-w%g%s-%s%s" % (dim, re_target, dxd, w, thick,
+                                                       option_name(option), frame)
                     print("\t".join((name, "%g" % re_target, "%g" % dxd, dim, "%g" % w,
                                      "%g" % depth, option)))
 
@@ -213,9 +226,10 @@ def across(width, dx, d):
     return [(side, n, 1.0 / r ** (n - 1)), (core * dx, core, 1.0), (side, n, r ** (n - 1))]
 
 
-def block_mesh(segments, two_d):
+def block_mesh(segments, two_d, open_ends=False):
     """blockMeshDict text for the segments of each axis (x, y, z): one hex block per
-    combination, all outer faces in the patch walls except z faces in 2D (frontAndBack)."""
+    combination, all outer faces in the patch walls except z faces in 2D (frontAndBack)
+    and, with open_ends, the y faces (inlet at the bottom, outlet at the top)."""
     edges = [np.concatenate(([0.0], np.cumsum([s[0] for s in axis]))) for axis in segments]
     nv = [len(e) for e in edges]
 
@@ -244,14 +258,28 @@ def block_mesh(segments, two_d):
                     quad = (v(i, j, k), v(i, j + 1, k), v(i + 1, j + 1, k), v(i + 1, j, k))
                     faces.append("            (%s)" % " ".join(map(str, quad if k == 0
                                                                   else quad[::-1])))
-        patches.append("    frontAndBack\n    {\n        type empty;\n        faces\n        (\n"
-                       + "\n".join(faces) + "\n        );\n    }")
+        patches.append(patch("frontAndBack", "empty", faces))
+    if open_ends:
+        for name, j in (("inlet", 0), ("outlet", nv[1] - 1)):
+            faces = []
+            for k in range(nv[2] - 1):
+                for i in range(nv[0] - 1):
+                    quad = (v(i, j, k), v(i + 1, j, k), v(i + 1, j, k + 1), v(i, j, k + 1))
+                    faces.append("            (%s)" % " ".join(map(str, quad if j == 0
+                                                                  else quad[::-1])))
+            patches.append(patch(name, "patch", faces))
     return ("FoamFile\n{\n    version     2.0;\n    format      ascii;\n    class       "
             "dictionary;\n    object      blockMeshDict;\n}\n\n"
             "// Written by cellSize.py: the settling column of the cell-size sweep\n"
             "scale 1;\n\nvertices\n(\n%s\n);\n\nblocks\n(\n%s\n);\n\n"
             "boundary\n(\n%s\n);\n\ndefaultPatch { name walls; type wall; }\n"
             % ("\n".join(verts), "\n".join(blocks), "\n".join(patches)))
+
+
+def patch(name, kind, faces):
+    """One entry of blockMeshDict's boundary list."""
+    return ("    %s\n    {\n        type %s;\n        faces\n        (\n%s\n        );\n    }"
+            % (name, kind, "\n".join(faces)))
 
 
 def round2(x):
@@ -279,9 +307,15 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     develop = max(x_settle, 4.0 * (d / re_target + radius))
     develop *= DEVELOP[dim] * develop_factor()
     k = max(2, int(math.ceil(4.0 * d / dx - 1e-9)))
-    fall = develop + k * dx
-    # room for a sphere twice as fast as v_SN: it stays in the uniform cells
-    n_fall = int(math.ceil(2.0 * fall / dx)) + 2
+    # the sphere's frame: the fluid comes up at u_in, the sphere falls through the mesh at
+    # drift v_SN (the window of k cells takes 1/drift times as long), with uniform cells
+    # `margin` (its disturbance's near field) beyond its path
+    drift = frame_drift()
+    fall = develop + k * dx / (drift or 1.0)
+    u_in = (1.0 - drift) * v_t
+    margin = 2.0 * (radius + d / re_target) if drift > 0 else 0.0
+    # room for a sphere ROOM times as fast (through the mesh) as planned: uniform cells
+    n_fall = int(math.ceil((ROOM * fall * (drift or 1.0) + 2.0 * margin) / dx)) + 2
     side_y, n_y = 0.5 * w, graded(0.5 * w, dx)
     y_axis = [(side_y, n_y[0], 1.0 / n_y[1] ** (n_y[0] - 1)), (n_fall * dx, n_fall, 1.0),
               (side_y, n_y[0], n_y[1] ** (n_y[0] - 1))]
@@ -290,9 +324,11 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     z_axis = [(depth * d if depth > 0 else dx, 1, 1.0)] if dim == "2D" else x_axis
     depth = sum(s[0] for s in z_axis)
     with open(os.path.join(run, "system", "blockMeshDict"), "w") as f:
-        f.write(block_mesh((x_axis, y_axis, z_axis), dim == "2D"))
-    # the release: on the axis, half a cell below the top of the uniform cells
-    start = (0.5 * width_true, side_y + (n_fall - 0.5) * dx, 0.5 * depth)
+        f.write(block_mesh((x_axis, y_axis, z_axis), dim == "2D", open_ends=drift > 0))
+    # the release: on the axis, on a cell centre `margin` (half a cell) below the top of
+    # the uniform cells
+    below_top = int(round(margin / dx)) + 0.5
+    start = (0.5 * width_true, side_y + (n_fall - below_top) * dx, 0.5 * depth)
 
     dem = os.path.join(run, "constant", "demProperties")
     sub(dem, r"^(\s*diameter\s+)[^;]*;", r"\g<1>%.9e;" % d)
@@ -308,6 +344,19 @@ def setup(run, re_target, dxd, dim, width, depth, option):
         for field in ("U", "p"):
             sub(os.path.join(run, "0", field), r"^(boundaryField\s*\{)",
                 r"\g<1>\n    frontAndBack { type empty; }")
+    if drift > 0:
+        # the fluid, the walls and the sphere at the start all move up at u_in: the still
+        # column seen from a frame falling at u_in
+        up = "(0 %.9e 0)" % u_in
+        sub(dem, r"^(\s*velocity\s+)\([^)]*\);", r"\g<1>%s;" % up)
+        velocity = os.path.join(run, "0", "U")
+        sub(velocity, r"^internalField\s+[^;]*;", "internalField   uniform %s;" % up)
+        sub(velocity, r"type\s+noSlip;", "type fixedValue; value uniform %s;" % up)
+        sub(velocity, r"^(boundaryField\s*\{)", r"\g<1>\n    inlet { type fixedValue; "
+            "value uniform %s; }\n    outlet { type zeroGradient; }" % up)
+        sub(os.path.join(run, "0", "p"), r"^(boundaryField\s*\{)",
+            r"\g<1>\n    inlet { type zeroGradient; }\n    outlet { type fixedValue; "
+            "value uniform 0; }")
 
     dt = round2(min(COURANT * dx / v_t, tau_step() * tau))
     end_time = t_settle + (fall - x_settle) / v_t
@@ -317,7 +366,7 @@ def setup(run, re_target, dxd, dim, width, depth, option):
         cells *= sum(s[1] for s in axis)
     info = dict(re=re_target, dxd=dxd, dim=dim, width=width, option=option, d=d, dx=dx,
                 v_sn=v_t, tau=tau, window=k * dx, cells=cells, dt=dt, end=end_time,
-                start=start, radius=radius)
+                start=start, radius=radius, u_in=u_in if drift > 0 else 0.0)
     with open(os.path.join(run, SETUP), "w") as f:
         json.dump(info, f, indent=1)
     print("%.6g %.10g" % (dt, end_time))
@@ -333,15 +382,23 @@ def mean_velocity(t, y, y_top, y_bottom):
 def row(run):
     info = json.load(open(os.path.join(run, SETUP)))
     t, x, u = foam.track(run)
-    v_sn = info["v_sn"]
+    v_sn, u_in = info["v_sn"], info.get("u_in", 0.0)
     ok = bool(np.all(np.isfinite(u))) and len(t) > 3
+    if ok and u_in > 0:
+        # the sphere's frame: it starts up at u_in with the fluid and turns down within a
+        # few tau; the fall is the track after its highest point, its velocity u_in more
+        top = int(np.argmax(x[:, 1]))
+        t, u = t[top:], u[top:] - np.array((0.0, u_in, 0.0))
+        x_all, x = x, x[top:]
+    else:
+        x_all = x
     y = x[:, 1]
     y_end, window, dx = float(y[-1]), info["window"], info["dx"]
     in_window = y <= y_end + window
     if ok and y[0] - y_end > window + dx:
-        v = mean_velocity(t, y, y_end + window, y_end)
+        v = mean_velocity(t, y, y_end + window, y_end) + u_in
         # the same window one cell earlier: whole cells both, so the swing cancels
-        earlier = mean_velocity(t, y, y_end + window + dx, y_end + dx)
+        earlier = mean_velocity(t, y, y_end + window + dx, y_end + dx) + u_in
         uy = -u[in_window, 1]
         swing = (uy.max() - uy.min()) / v_sn
         drift = (v - earlier) / v_sn
@@ -349,7 +406,7 @@ def row(run):
     else:
         ok, err, swing, drift = False, math.nan, math.nan, math.nan
     # across the column in the plane (x; and z in 3D), and off the mid-plane (z, 2D)
-    offset = np.abs(x - np.array(info["start"])) / info["d"]
+    offset = np.abs(x_all - np.array(info["start"])) / info["d"]
     two_d = info["dim"] == "2D"
     lateral = float(np.max(offset[:, 0] if two_d else offset[:, [0, 2]]))
     off_plane = float(np.max(offset[:, 2])) if two_d else 0.0
