@@ -122,6 +122,9 @@ pub struct CellFields<'a> {
 /// Re 0.1, dx = 2 d of depth dx, T in full left the sphere -3.98 % slow, grown in -0.48 %).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
+    // A particle thicker than the mesh stands for depth / d of a sphere (cell_fields): the
+    // fluid sees a row of touching spheres, as on a mesh of depth d
+    let depth = if depth > 0.0 { depth.max(d) } else { 0.0 };
     let x = kernel_reynolds(d, r, re);
     let coarse = 1.0 + SELF_INDUCED_COARSE * (2.0 * dx / r - 1.0).clamp(0.0, 1.0);
     let wake = 1.0 / (1.0 + re / SELF_INDUCED_WAKE_RE);
@@ -136,10 +139,7 @@ pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f6
             * (d / depth - SELF_INDUCED_PLANAR_SET_AT)
                 .max(0.0)
                 .powf(p_0 + (p - p_0) * grown)
-            * grown.powf(q)
-            * (r / (SELF_INDUCED_THICK_KERNEL * d))
-                .max(1.0)
-                .powf(SELF_INDUCED_THICK_WIDE);
+            * grown.powf(q);
         d / depth * oseen::planar_oseen(x) * (1.0 + excess * viscous) * (1.0 + thick * viscous)
     } else {
         let oseen = oseen::oseen_factor(x);
@@ -204,16 +204,6 @@ pub const SELF_INDUCED_THICK: (f64, f64) = (0.59, 1.35);
 /// 1.35 (with q = 1.45 and p alone: +0.43, -0.17 and about -3.6 %; the error answering
 /// lambda with slopes of 0.71, 0.62 and about 0.55 per unit there).
 pub const SELF_INDUCED_THICK_GROWN: (f64, f64) = (1.85, 0.79);
-/// (R_T, m): on a kernel wider than R_T = 4 d (the default kernelDiameters, at which G
-/// and p were set) the thick factor grows as `(r / R_T)^m`. With undisturbedVelocity a 2D
-/// kernel widens for a particle thicker than the mesh (demCouplingKernel.C: R = 4 d (d /
-/// depth)^log2(3)); at Re 1, d / depth = 4/3 (R = 6.31 d), the run with m = 0 ended the
-/// sweep's fall +2.60 % fast, lambda 1.515 against about 1.554 wanted (the error's slope
-/// 0.67 per unit). Set on a sphere still climbing: with m = 0.14 the sweep's fall gives
-/// +1.51 %, one twice as long +3.48 % (cases/settlingSphere README).
-pub const SELF_INDUCED_THICK_KERNEL: f64 = 4.0;
-/// m: see SELF_INDUCED_THICK_KERNEL.
-pub const SELF_INDUCED_THICK_WIDE: f64 = 0.14;
 /// The particle diameter over the 2D mesh's depth that the planar excess was set at
 /// (depth 4 d): the thick factor is 0 up to it.
 pub const SELF_INDUCED_PLANAR_SET_AT: f64 = 0.25;
@@ -624,7 +614,7 @@ pub fn cell_fields<K: ExchangeLaw>(
             ));
         }
         let d = p.diameter[i];
-        let volume = PI / 6.0 * d * d * d;
+        let volume = PI / 6.0 * d * d * d * fluid_share(coupling, d);
         let (cells, weights) = shares(i);
         for (&c, &w) in cells.iter().zip(weights) {
             voidage[c as usize] += w * volume;
@@ -633,7 +623,9 @@ pub fn cell_fields<K: ExchangeLaw>(
     // Before the first step the scene has no fluid values yet: voidage alone.
     if let (Some(c), true) = (coupling, fluid.u.len() == p.len()) {
         for i in 0..p.len() {
-            let k = fluid.coefficient_of::<K>(c, i, p.diameter[i], (fluid.u[i] - p.v[i]).norm());
+            let d = p.diameter[i];
+            let k = fluid.coefficient_of::<K>(c, i, d, (fluid.u[i] - p.v[i]).norm())
+                * fluid_share(Some(c), d);
             // The particle feels K (u_und - v) = K (u_seen - (v + u_self)): the fluid gets
             // the same through K Up with Up = v + u_self, so momentum balances
             let up = p.v[i] + fluid.disturbance.get(i).copied().unwrap_or_default();
@@ -660,6 +652,19 @@ pub fn cell_fields<K: ExchangeLaw>(
         exchange_momentum[cell] /= volume * rho;
     }
     Ok(clipped)
+}
+
+/// The part of a sphere a particle of diameter `d` stands for in the fluid: 1, except on a
+/// 2D mesh with the undisturbed velocity on, where a particle thicker than the mesh's depth
+/// h stands for h / d of one: the fluid sees a row of touching spheres d apart (as on a mesh
+/// of depth d, where the correction holds: [`self_induced_fraction`]), not overlapping ones
+/// h apart. The particle moves as a whole sphere; the fluid's momentum balances that of
+/// the h / d of it the mesh holds.
+pub fn fluid_share(coupling: Option<&Coupling>, d: f64) -> f64 {
+    match coupling {
+        Some(c) if c.undisturbed_velocity && c.depth > 0.0 && d > c.depth => c.depth / d,
+        _ => 1.0,
+    }
 }
 
 /// The spread's lists must match the particles and the mesh, and each particle's weights
@@ -854,18 +859,14 @@ mod tests {
             SELF_INDUCED_MAX
         );
         // In 2D SELF_INDUCED_MAX_PLANAR where inertia screens within a few kernel radii
-        // (Re 1, x = 3.5: lambda 4.3 uncapped; Re 0.1, x = 0.39), SELF_INDUCED_MAX at the
-        // seed's Re 1e-3 (x = 0.004), half way at x = 0.2
+        // (a kernel of one d at Re 1, x = 0.87), SELF_INDUCED_MAX at the seed's Re 1e-3
+        // (x = 0.004 at R = 4 d), half way at x = 0.2
         assert_eq!(
-            self_induced_fraction(1.0, 4.0, 0.5, 1.0, 0.5),
+            self_induced_fraction(1.0, 1.0, 0.5, 1.0, 1.0),
             SELF_INDUCED_MAX_PLANAR
         );
         assert_eq!(
-            self_induced_fraction(1.0, 4.0, 0.5, 0.1, 0.5),
-            SELF_INDUCED_MAX_PLANAR
-        );
-        assert_eq!(
-            self_induced_fraction(1.0, 4.0, 0.5, 1e-3, 0.5),
+            self_induced_fraction(1.0, 4.0, 0.5, 1e-3, 1.0),
             SELF_INDUCED_MAX
         );
         let re_half = 0.2 / 4.0 * (1.0 + 0.15 * 0.05f64.powf(0.687)); // x = 0.1999
@@ -879,13 +880,15 @@ mod tests {
             let lambda = self_induced_fraction(1.0, 4.0, dx, 0.1, dx);
             assert!((lambda - wanted).abs() < 1e-3, "{dx} {lambda}");
         }
-        // On the kernel widened for a particle thicker than the mesh, R = 4 d (d /
-        // depth)^log2(3), the thick factor grows as (R / 4 d)^0.14: at Re 1 lambda 1.554
-        // at d / depth = 4/3 (the settled run's, 1.515 without) and below 2 at 2
-        for (dx, wanted) in [(0.75f64, 1.554), (0.5, 1.986)] {
-            let r = 4.0 * (1.0 / dx).powf(3f64.log2());
-            let lambda = self_induced_fraction(1.0, r, dx, 1.0, dx);
-            assert!((lambda - wanted).abs() < 2e-3, "{dx} {lambda}");
+        // Thicker than the mesh: the fluid sees a row of touching spheres, as on a mesh of
+        // depth d (fluid_share)
+        for (dx, re) in [(0.75, 1.0), (0.5, 1.0), (0.5, 0.1), (0.5, 100.0)] {
+            let thin = self_induced_fraction(1.0, 4.0, dx, re, dx);
+            assert_eq!(
+                thin,
+                self_induced_fraction(1.0, 4.0, dx, re, 1.0),
+                "{dx} {re}"
+            );
         }
     }
 
@@ -982,14 +985,32 @@ mod tests {
 
     #[test]
     fn the_spread_keeps_the_volume_and_balances_the_momentum() {
-        for undisturbed in [false, true] {
+        // 3D, and 2D of a depth that half the particles (d in 0.5e-4 ... 1.5e-4) exceed
+        for (undisturbed, depth) in [(false, 0.0), (true, 0.0), (false, 1e-4), (true, 1e-4)] {
             for seed in 1..=20 {
                 let case = random_case(seed, 200, 150);
-                let c = coupling(undisturbed);
+                let c = Coupling {
+                    depth,
+                    ..coupling(undisturbed)
+                };
                 let (eps, k, kup) = spread_fields(&case, &c).unwrap();
                 let p = &case.particles;
-                // Volume: sum (1 - eps) Vcell = sum pi d^3 / 6
-                let solid: f64 = p.diameter.iter().map(|d| PI / 6.0 * d.powi(3)).sum();
+                // Volume: sum (1 - eps) Vcell = sum pi d^3 / 6 (of the part of each sphere
+                // the fluid holds: h / d of one thicker than a 2D mesh's depth h)
+                let share = |d: f64| {
+                    if undisturbed && depth > 0.0 {
+                        (depth / d).min(1.0)
+                    } else {
+                        1.0
+                    }
+                };
+                assert!(undisturbed || p.diameter.iter().all(|d| share(*d) == 1.0));
+                assert!(!undisturbed || depth == 0.0 || p.diameter.iter().any(|d| share(*d) < 0.9));
+                let solid: f64 = p
+                    .diameter
+                    .iter()
+                    .map(|d| PI / 6.0 * d.powi(3) * share(*d))
+                    .sum();
                 let in_cells: f64 = eps
                     .iter()
                     .zip(&case.volumes)
@@ -1010,7 +1031,8 @@ mod tests {
                 let mut scale = 0.0;
                 for i in 0..p.len() {
                     let slip = case.fluid.u[i] - p.v[i];
-                    let ki = case.fluid.coefficient(&c, i, p.diameter[i], slip.norm());
+                    let ki = case.fluid.coefficient(&c, i, p.diameter[i], slip.norm())
+                        * share(p.diameter[i]);
                     on_particles += slip * ki;
                     scale += (slip * ki).norm();
                 }

@@ -299,10 +299,7 @@ def setup(run, re_target, dxd, dim, width, depth, option):
     dx, w = dxd * d, width * d
     # the disturbance's set-up: four Oseen lengths nu/v_t = d/Re and four kernel radii
     # (the longer of the two; 40 d at Re 0.1: 10 d left the corrected error 1 point low)
-    # (2D with the correction: the kernel widens for a sphere thicker than the mesh)
-    h = (depth * d if depth > 0 else dx) if dim == "2D" else math.inf
-    widen = (d / h) ** math.log2(3.0) if "EsmailyHorwitz" in option and d > h else 1.0
-    radius = max(kernel_setting(option, "kernelDiameters", KERNEL_D) * d * widen,
+    radius = max(kernel_setting(option, "kernelDiameters", KERNEL_D) * d,
                  kernel_setting(option, "kernelCellSizes", KERNEL_DX) * dx)
     develop = max(x_settle, 4.0 * (d / re_target + radius))
     develop *= DEVELOP[dim] * develop_factor()
@@ -366,7 +363,8 @@ def setup(run, re_target, dxd, dim, width, depth, option):
         cells *= sum(s[1] for s in axis)
     info = dict(re=re_target, dxd=dxd, dim=dim, width=width, option=option, d=d, dx=dx,
                 v_sn=v_t, tau=tau, window=k * dx, cells=cells, dt=dt, end=end_time,
-                start=start, radius=radius, u_in=u_in if drift > 0 else 0.0)
+                start=start, radius=radius, u_in=u_in if drift > 0 else 0.0,
+                depth=float("%.9e" % depth))
     with open(os.path.join(run, SETUP), "w") as f:
         json.dump(info, f, indent=1)
     print("%.6g %.10g" % (dt, end_time))
@@ -424,7 +422,12 @@ def row(run):
         d_read = float(re.search(r"^\s*diameter\s+([^;\s]+);",
                                  foam.read_text(os.path.join(run, "constant", "demProperties")),
                                  re.M).group(1))
-        solid = math.pi / 6.0 * d_read ** 3
+        # with the correction the fluid holds depth/d of a sphere thicker than a 2D mesh
+        # (the depth as blockMesh wrote it)
+        share = 1.0
+        if info["dim"] == "2D" and "EsmailyHorwitz" in info["option"]:
+            share = min(1.0, info["depth"] / d_read)
+        solid = math.pi / 6.0 * d_read ** 3 * share
         vol_err = abs(float(np.sum((1.0 - eps) * volumes)) - solid) / solid
         min_eps = float(np.min(eps))
     clipped = 0
@@ -433,7 +436,7 @@ def row(run):
         text = open(log).read()
         clipped = text.count("voidage clipped at minVoidage")
         # the kernel radius the solver used (logged with the kernel on) against the one this
-        # script planned the fall for: the widening rule is written in both
+        # script planned the fall for
         used = re.search(r"^DEM: kernel radius R/d (\S+) to (\S+) over", text, re.M)
         planned = info["radius"] / info["d"]
         if "Wendland" in info["option"] and not used:

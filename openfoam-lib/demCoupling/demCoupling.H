@@ -237,7 +237,7 @@ private:
             //  cells within kernelRadius_ (otherwise: the host cell)
             bool kernel_ = false;
 
-            //- R_i >= kernelDiameters d_i (times thickWidening)
+            //- R_i >= kernelDiameters d_i
             scalar kernelDiameters_ = 4;
 
             //- R_i >= kernelCellSizes dx_i
@@ -453,13 +453,9 @@ private:
             //- Size of cell celli: V^(1/3), in 2D (V/depth)^(1/2)
             scalar cellSize(const label celli) const;
 
-            //- Log the kernel radii; warn of particles thicker than a 2D
-            //  mesh's depth
+            //- Log the kernel radii; report (with undisturbedVelocity) or
+            //  warn of (without) particles thicker than a 2D mesh's depth
             void reportSpread() const;
-
-            //- The kernel radius's factor for a particle of diameter d: in
-            //  2D with undisturbedVelocity (d/depth)^log2(3) above the depth
-            scalar thickWidening(const scalar d) const;
 
             //- Integral over cell celli of the kernel of radius R at x
             scalar kernelWeight

@@ -7,7 +7,7 @@ Description
     (coupling { voidageKernel Wendland; }, issue 13 item 3).
 
     Each particle's volume and exchange are spread over the cells within
-    R_i = max(kernelDiameters d_i w_i, kernelCells dx_i) of its centre by the
+    R_i = max(kernelDiameters d_i, kernelCells dx_i) of its centre by the
     Wendland C2 kernel k(r) = 21/(2 pi R^3) (1 - r/R)^4 (1 + 4 r/R) (in 2D
     the same form in the plane, 7/(pi R^2) ...): the weight of cell c is the
     integral of k over c (tetrahedra cell centre - face centre - edge,
@@ -20,12 +20,12 @@ Description
     Without the kernel only the host cell's size dx_i is found (R_i = dx_i),
     for the undisturbed-velocity correction.
 
-    w_i = 1, except on a 2D mesh with undisturbedVelocity for a particle
-    thicker than the mesh's depth h: w_i = (d_i/h)^log2(3) (R = 12 d at
-    d = 2 h). The line force d/h over a kernel of 4 d disturbs the fluid it
-    sees by 4.3 times its slip at d = 2 h and Re 1, where the correction
-    does not settle (cases/settlingSphere README); the wider kernel keeps
-    that below 2.
+    On a 2D mesh with undisturbedVelocity a particle thicker than the
+    mesh's depth h puts h/d of its volume and exchange into the cells (the
+    Rust side's coupling::fluid_share): the fluid sees a row of touching
+    spheres d apart, as on a mesh of depth d, not overlapping ones h apart,
+    whose disturbance (4.3 times the slip at d = 2 h and Re 1) no
+    correction settles on (cases/settlingSphere README).
 
 \*---------------------------------------------------------------------------*/
 
@@ -189,16 +189,6 @@ void Foam::demCoupling::setKernelMesh()
 }
 
 
-Foam::scalar Foam::demCoupling::thickWidening(const scalar d) const
-{
-    if (!undisturbed_ || emptyDirection_ < 0 || d <= kernelDepth_)
-    {
-        return 1;
-    }
-    return pow(d/kernelDepth_, log(3.0)/log(2.0));
-}
-
-
 Foam::scalar Foam::demCoupling::cellSize(const label celli) const
 {
     const scalar V = mesh_.V()[celli];
@@ -275,7 +265,7 @@ void Foam::demCoupling::spreadParticles()
         const scalar R =
             max
             (
-                kernelDiameters_*d[i]*thickWidening(d[i]),
+                kernelDiameters_*d[i],
                 kernelCellSizes_*cellSize_[i]
             );
         kernelRadius_[i] = R;
@@ -362,8 +352,9 @@ void Foam::demCoupling::reportSpread() const
             << " over " << n << " particles" << endl;
     }
 
-    // A 2D mesh thinner than a particle holds a row of overlapping spheres
-    // one depth apart: the drag corrections were validated up to d = depth
+    // A 2D mesh thinner than a particle: with undisturbedVelocity the fluid
+    // holds depth/d of it (a row of touching spheres, validated); without,
+    // a row of overlapping spheres one depth apart
     label thick = 0;
     scalar largest = 0;
     for (label i = 0; i < n; ++i)
@@ -371,16 +362,23 @@ void Foam::demCoupling::reportSpread() const
         largest = max(largest, d[i]);
         thick += (emptyDirection_ >= 0 && d[i] > kernelDepth_);
     }
-    if (thick > 0)
+    if (thick > 0 && undisturbed_)
+    {
+        Info<< "DEM: " << thick << " of " << n << " particles are thicker"
+            << " than the 2D mesh's depth " << kernelDepth_ << " m (largest"
+            << " d = " << largest << " m): the fluid holds depth/d of each,"
+            << " a row of touching spheres d apart" << endl;
+    }
+    else if (thick > 0)
     {
         WarningInFunction
             << thick << " of " << n << " particles are thicker than the 2D"
             << " mesh's depth " << kernelDepth_ << " m (largest d = "
             << largest << " m): the fluid sees a row of overlapping spheres"
-            << " one depth apart, and the drag is a lone sphere's only"
-            << " as far as the corrections make it (validated for"
-            << " d <= depth: cases/settlingSphere README). Make the mesh"
-            << " at least as deep as the largest particle" << endl;
+            << " one depth apart, and no lone sphere's drag. Make the mesh"
+            << " at least as deep as the largest particle, or set"
+            << " undisturbedVelocity EsmailyHorwitz (the fluid then holds"
+            << " depth/d of each: cases/settlingSphere README)" << endl;
     }
 }
 

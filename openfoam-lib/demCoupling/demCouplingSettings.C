@@ -265,11 +265,6 @@ void Foam::demCoupling::readKernel
     {
         Info<< "DEM: voidage kernel Wendland C2, R = max("
             << kernelDiameters_ << " d, " << kernelCellSizes_ << " dx)"
-            << (
-                   undisturbed_ && mesh_.nGeometricD() < 3
-                 ? "; the d term times (d/depth)^log2(3) for d > depth"
-                 : ""
-               )
             << endl;
     }
     if (undisturbed_)
