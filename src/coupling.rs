@@ -120,6 +120,7 @@ pub struct CellFields<'a> {
 /// thick as the mesh), the disturbance being no longer small against the slip. T fades
 /// and grows in as E does (at Re 100, T at its Re 1 value left dx = d 1.8 % slow; at
 /// Re 0.1, dx = 2 d of depth dx, T in full left the sphere -3.98 % slow, grown in -0.48 %).
+/// A particle thicker than the mesh counts as on a mesh of depth d ([`fluid_share`]).
 pub fn self_induced_fraction(d: f64, r: f64, dx: f64, re: f64, depth: f64) -> f64 {
     const C_W: f64 = 768.0 / 715.0;
     // A particle thicker than the mesh stands for depth / d of a sphere (cell_fields): the
@@ -172,11 +173,11 @@ fn kernel_reynolds(d: f64, r: f64, re: f64) -> f64 {
 /// [`self_induced_fraction`]: the planar Oseen tensor's average across the stream over its
 /// average along it ([`oseen::planar_oseen_transverse`]; 0.69 at x = 0.39, 0.36 at 3.5,
 /// 0.17 at 10), so lambda > 1 along the stream does not make the model's sideways drag
-/// negative. It is not what makes a sphere twice the mesh's depth wander at Re 1: on the
-/// kernel of 12 d its offset doubles every 0.25 s without it (lambda 1.82 across) and
-/// every 0.23 s with it (0.34 across), from 1e-6 d at 0.5 s to a diameter by 5 s: most
-/// likely the resolved planar flow's own instability (the fluid in the kernel moves at
-/// about twice the slip over 24 d, a Reynolds number of about 50).
+/// negative. It was not what made a sphere twice the mesh's depth wander at Re 1 on the
+/// widened kernel of 12 d (before [`fluid_share`]): its offset doubled every 0.25 s
+/// without it (lambda 1.82 across) and every 0.23 s with it (0.34 across), from 1e-6 d at
+/// 0.5 s to a diameter by 5 s: most likely the resolved planar flow's own instability (the
+/// fluid in the kernel moved at about twice the slip over 24 d, a Reynolds number of ~50).
 pub fn self_induced_across(d: f64, r: f64, re: f64) -> f64 {
     let x = kernel_reynolds(d, r, re);
     oseen::planar_oseen_transverse(x) / oseen::planar_oseen(x)

@@ -541,60 +541,68 @@ fn cell_size_kernel_and_undisturbed_velocity_hold_the_settling_velocity() {
 }
 
 #[test]
-fn cell_size_a_sphere_thicker_than_the_2d_mesh_widens_its_kernel() {
-    // Issue 13: a sphere twice the 2D mesh's depth (depth d / 2, dx = 2 d, Re 1) with the
-    // correction. The solver widens the kernel's d term by (d/h)^log2(3) = 3, R = 12 d
-    // (cellSize.py fails the run where the solver's logged radius is not the one it
-    // planned the fall for), warns that the particle is thicker than the mesh, keeps the
-    // volume exact; the error, measured +4.02 % at the end of the fall and still climbing
-    // (a point every 0.4 s, wandering 0.06 d sideways: cases/settlingSphere README).
-    // The unwidened 4 d kernel was not run on this mesh; at d / h = 2 of depth dx
-    // (dx/d 0.5) it gave +28.4 %.
+fn cell_size_a_sphere_thicker_than_the_2d_mesh_counts_as_a_row_of_touching_spheres() {
+    // Issue 13: with the correction a sphere twice the 2D mesh's depth (depth d / 2,
+    // dx = 2 d, Re 1) puts half its volume and force into the fluid: a row of touching
+    // spheres, so its fall is the one on a mesh of depth d (2D is uniform along the depth)
+    // to the solvers' tolerances (measured: -1.5056 % both), with the volume check exact
+    // on the half it holds. The solver says so in its log; the kernel keeps its 4 d. The
+    // error is the sweep's fall's, still climbing 0.044 % a cell (swing 1.2 %): a
+    // regression figure; settled, the 2D sphere as thick as its mesh is fast (a fall four
+    // times as long: +2.6 % at dx/d 1, the sphere's frame; cases/settlingSphere README).
     let both = "voidageKernel Wendland; undisturbedVelocity EsmailyHorwitz";
-    let (ok, text) = run_case_in(
-        "settlingSphere",
-        "cellSize",
-        "cellSize-thick",
-        &[
-            "--re",
-            "1",
-            "--dx",
-            "2",
-            "--dim",
-            "2D",
-            "--depth",
-            "0.5",
-            "--no-baseline",
-            "--option",
-            both,
-        ],
-    );
-    assert!(ok, "settlingSphere cellSize (depth d/2) failed");
-    assert!(text.contains("cellSize: 1 runs, 0 unstable"), "not stable");
-    let log = std::fs::read_to_string(root().join(
-        "target/case-runs/settlingSphere.cellSize-thick/run.cellSize/\
-         2D-Re1-dx2-w1280-z0.5-voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz/\
-         log.demPimpleFoam",
-    ))
-    .unwrap();
-    assert!(
-        log.contains("DEM: kernel radius R/d 12") && log.contains("thicker than the 2D mesh"),
-        "no widened kernel of 12 d or no warning in the solver's log"
-    );
-    let (err, _, volume, lowest) = cell_size_run(
-        &text,
-        "2D-Re1-dx2-w1280-z0.5-voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz",
+    let mut errors = Vec::new();
+    for (depth, folder) in [("0.5", "cellSize-thick"), ("1", "cellSize-deep")] {
+        let (ok, text) = run_case_in(
+            "settlingSphere",
+            "cellSize",
+            folder,
+            &[
+                "--re",
+                "1",
+                "--dx",
+                "2",
+                "--dim",
+                "2D",
+                "--depth",
+                depth,
+                "--no-baseline",
+                "--option",
+                both,
+            ],
+        );
+        assert!(ok, "settlingSphere cellSize (depth {depth} d) failed");
+        assert!(text.contains("cellSize: 1 runs, 0 unstable"), "not stable");
+        let run = format!(
+            "2D-Re1-dx2-w1280-z{depth}-voidageKernel-Wendland-undisturbedVelocity-EsmailyHorwitz"
+        );
+        let log = std::fs::read_to_string(root().join(format!(
+            "target/case-runs/settlingSphere.{folder}/run.cellSize/{run}/log.demPimpleFoam"
+        )))
+        .unwrap();
+        assert!(
+            log.contains("DEM: kernel radius R/d 4 "),
+            "depth {depth} d: kernel radius"
+        );
+        assert_eq!(
+            log.contains("the fluid holds depth/d of each"),
+            depth == "0.5",
+            "depth {depth} d: the thin mesh's log line"
+        );
+        let (err, _, volume, lowest) = cell_size_run(&text, &run);
+        within(volume, 1e-12, "solid volume in the cells, relative");
+        assert!(lowest > 0.95, "depth {depth} d: a cell at voidage {lowest}");
+        errors.push(err);
+    }
+    within(
+        errors[0] - errors[1],
+        1e-3,
+        "depth d/2 against depth d: error difference, points",
     );
     within(
-        volume,
-        1e-12,
-        "depth d/2: solid volume in the cells, relative",
-    );
-    assert!(lowest > 0.95, "depth d/2: a cell at voidage {lowest}");
-    within(
-        err - 4.0,
-        2.0,
-        "depth d/2, Re 1, dx/d 2: error less 4 %, points",
+        errors[1] + 1.51,
+        1.0,
+        "depth d, Re 1, dx/d 2: error less -1.51 %, points",
     );
 }
 

@@ -39,6 +39,17 @@ window one cell earlier, % of v_SN: whether the run had settled). The fluid step
 smaller of 0.2 dx / v_SN and 2 tau (7 tau diverged at Re 0.1, dx/d = 0.5; CELLSIZE_TAU_STEP=S
 makes it S tau), rounded down to two digits.
 
+CELLSIZE_FRAME=S (0 < S < 1) runs the same fall in the sphere's frame: the fluid, the side
+walls and the sphere at the start move up at (1 - S) v_SN (an inlet below, an outlet above),
+so the sphere falls through the mesh at S v_SN and the uniform cells need only cover its
+short path and 2 (R + d/Re) beyond it (10-40 times fewer cells); the window of k cells takes
+1/S times as long (so the fall is develop + k dx / S), and the velocities read back add
+(1 - S) v_SN. Checked against the still column (2D of depth 4 d, S = 0.1): Re 0.1 dx/d 2
++0.099 % against +0.018, dx/d 1 -0.377 against -0.456, Re 1 dx/d 0.75 at twice the fall
++0.225 against +0.117: the sphere's frame reads 0.08-0.11 point fast (it has no closed
+column's return flow); a margin of 8 (R + d/Re) instead of 2 moved Re 1 of depth dx, dx/d 1,
+by 0.005 point.
+
     cellSize.py --list [--quick] [--re 0.1,1,100] [--dx 8,4,...] [--dim 3D,2D]
                        [--width 40] [--depth D] [--option "KEY VALUE"]... [--no-baseline]
         the runs, one a line: name, Re, dx/d, dimension, width, depth, option (tabs);
