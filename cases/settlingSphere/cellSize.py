@@ -186,7 +186,8 @@ def runs(args):
         i += 1 if a in ("--quick", "--no-baseline") else 2
     if "--no-baseline" in args:
         options.remove("none")
-    frame = "-frame%g" % frame_drift() if frame_drift() > 0 else ""
+    drift = frame_drift()
+    frame = "-frame%g" % drift if drift > 0 else ""
     for option in options:
         for dim in dim_list:
             for re_target in re_list:
